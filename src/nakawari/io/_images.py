@@ -88,7 +88,7 @@ def encode_png(array: np.ndarray) -> bytes:
     """Encode a uint8 (grey or RGB) or uint16 (grey) array as PNG bytes, deterministically."""
     a = np.ascontiguousarray(array)
     if a.dtype == np.uint16 and a.ndim == 2:
-        im = Image.fromarray(a.astype("<u2"), mode="I;16")
+        im = Image.fromarray(a.astype("<u2"))
     elif a.dtype == np.uint8 and a.ndim in (2, 3):
         im = Image.fromarray(a)
     else:
