@@ -1,0 +1,143 @@
+"""Command line: ``nakawari match|synth|...``.
+
+Every command turns bad input into one line on stderr naming the file and the problem,
+exit code 2, no traceback and no partial output.
+"""
+
+from __future__ import annotations
+
+import argparse
+import sys
+import time
+from collections.abc import Callable, Sequence
+from pathlib import Path
+
+from . import __version__
+
+__all__ = ["main"]
+
+EXIT_BAD_INPUT = 2
+
+
+class _Progress:
+    """Stage-by-stage progress on stderr (silent with ``--quiet``)."""
+
+    def __init__(self, quiet: bool) -> None:
+        self.quiet = quiet
+        self.t0 = time.perf_counter()
+
+    def __call__(self, message: str) -> None:
+        if not self.quiet:
+            print(f"[{time.perf_counter() - self.t0:6.2f}s] {message}", file=sys.stderr, flush=True)
+
+
+def _constraints_from(corr: dict, n_a: int, n_b: int, say: Callable[[str], None]):
+    from .match import Constraints
+
+    def ok_pair(p: list) -> bool:
+        return len(p) == 2 and 1 <= int(p[0]) <= n_a and 1 <= int(p[1]) <= n_b
+
+    forced_raw = [tuple(int(x) for x in p) for p in corr["forced"] if ok_pair(p)]
+    forced, seen_a, seen_b = [], set(), set()
+    for a, b in reversed(forced_raw):  # a later correction of the same area wins
+        if a not in seen_a and b not in seen_b:
+            forced.append((a, b))
+            seen_a.add(a)
+            seen_b.add(b)
+    forced.reverse()
+    dropped = len(corr["forced"]) - len(forced)
+    c = Constraints(
+        forced=tuple(forced),
+        forbidden=tuple(tuple(int(x) for x in p) for p in corr["forbidden"] if ok_pair(p)),
+        unmatched_a=tuple(int(k) for k in corr["unmatched_a"] if 1 <= int(k) <= n_a),
+        unmatched_b=tuple(int(k) for k in corr["unmatched_b"] if 1 <= int(k) <= n_b),
+    )
+    if dropped:
+        say(f"warning: {dropped} saved correction(s) no longer apply and were dropped")
+    return c
+
+
+def cmd_match(args: argparse.Namespace) -> int:
+    from . import export
+    from . import io as nio
+    from .pipeline import analyse_frame, correspond, pair_of
+
+    say = _Progress(args.quiet)
+    out = Path(args.out)
+    frames = {}
+    for side, path in (("a", args.a), ("b", args.b)):
+        image = nio.read_image(path)
+        say(f"frame {side}: {path} ({image.shape[1]}x{image.shape[0]})")
+        try:
+            frames[side] = analyse_frame(image, preset=args.preset)
+        except ValueError as err:
+            raise nio.InputError(f"{path}: {err}") from None
+        lab = frames[side].labeling
+        say(f"frame {side}: {lab.n} areas, {len(frames[side].strokes)} strokes, line width {lab.line_width:.1f} px")
+    sha = {side: nio.file_sha256(p) for side, p in (("a", args.a), ("b", args.b))}
+    corr, warnings = nio.read_corrections(out, sha_a=sha["a"], sha_b=sha["b"])
+    for w in warnings:
+        say(f"warning: {w}")
+    fa, fb = frames["a"], frames["b"]
+    constraints = _constraints_from(corr, fa.labeling.n, fb.labeling.n, say)
+    if constraints.forced or constraints.forbidden or constraints.unmatched_a or constraints.unmatched_b:
+        say(f"honouring {len(constraints.forced)} forced, {len(constraints.forbidden)} forbidden and "
+            f"{len(constraints.unmatched_a) + len(constraints.unmatched_b)} no-match correction(s)")
+    result = correspond(fa, fb, method=args.method, constraints=constraints, features=pair_of(fa, fb))
+    m = result.matching
+    say(f"matched {len(m.pairs)} area pairs ({m.n_a} areas in A, {m.n_b} in B) and {len(result.strokes.pairs)} stroke pairs")
+    doc = nio.correspondence_document(
+        frames={s: {"path": Path(p).resolve(), "sha256": sha[s]} for s, p in (("a", args.a), ("b", args.b))},
+        labelings={"a": fa.labeling, "b": fb.labeling},
+        strokes={"a": fa.strokes, "b": fb.strokes},
+        correspondence=result,
+        method=args.method,
+        preset=args.preset,
+    )
+    pictures = {
+        "areas.png": export.areas_figure(fa.labeling, fb.labeling, m),
+        "strokes.png": export.strokes_figure(
+            fa.labeling.labels.shape, fa.strokes, fb.labeling.labels.shape, fb.strokes, result.strokes
+        ),
+    }
+    nio.write_match_outputs(out, doc, {"a": fa.labeling.labels, "b": fb.labeling.labels}, pictures)
+    say(f"wrote {out / nio.CORRESPONDENCE}, labels_a.png, labels_b.png, areas.png, strokes.png")
+    return 0
+
+
+def _parser() -> argparse.ArgumentParser:
+    from .label import PRESETS
+    from .match import METHODS
+
+    p = argparse.ArgumentParser(prog="nakawari", description=__doc__.splitlines()[0])
+    p.add_argument("--version", action="version", version=f"nakawari {__version__}")
+    sub = p.add_subparsers(dest="command", required=True)
+
+    m = sub.add_parser("match", help="closed-area and stroke correspondence of two keyframes")
+    m.add_argument("a", help="keyframe A (PNG, JPEG, ...)")
+    m.add_argument("b", help="keyframe B")
+    m.add_argument("-o", "--out", required=True, help="output folder")
+    m.add_argument("--method", choices=METHODS, default=METHODS[-1], help="matcher (default: %(default)s)")
+    m.add_argument("--preset", choices=sorted(PRESETS), default="default", help="labeling constants (default: %(default)s)")
+    m.add_argument("-q", "--quiet", action="store_true", help="no progress on stderr")
+    m.set_defaults(func=cmd_match)
+    return p
+
+
+def main(argv: Sequence[str] | None = None) -> int:
+    """Entry point of the ``nakawari`` console script."""
+    from .io import InputError
+
+    args = _parser().parse_args(argv)
+    try:
+        return int(args.func(args))
+    except InputError as err:
+        print(f"nakawari: error: {err}", file=sys.stderr)
+        return EXIT_BAD_INPUT
+    except KeyboardInterrupt:
+        print("nakawari: interrupted", file=sys.stderr)
+        return 130
+
+
+if __name__ == "__main__":  # pragma: no cover
+    sys.exit(main())
