@@ -95,7 +95,7 @@ def character_case(
     """See :func:`nakawari.synth.generate_case` (arguments already validated)."""
     h, w = size
     width = float(line_width) if line_width is not None else max(1.5, 3.0 * min(h, w * 0.75) / 720.0)
-    unit = 0.8 * min(h, 1.25 * w) / 1.05
+    unit = 0.8 * min(h, 1.25 * w) / 1.1
     char = ch.build_character(stream(seed, kind, _STYLE), unit)
     pose_a, pose_b, behind_a, behind_b = ch.sample_pose_pair(kind, stream(seed, kind, _POSE), char, size)
     pose_m = ch.interpolate_pose(pose_a, pose_b, 0.5)

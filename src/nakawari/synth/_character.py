@@ -143,7 +143,7 @@ def _mirror(poly: np.ndarray) -> np.ndarray:
 
 def build_character(rng: np.random.Generator, unit: float) -> Character:
     """The part shapes, with mild per-case variation of proportions drawn from ``rng``."""
-    hs = rng.uniform(0.95, 1.06)  # head size
+    hs = rng.uniform(1.17, 1.3)  # head size
     bw = rng.uniform(0.93, 1.07)  # body width
     lw = rng.uniform(0.9, 1.1)  # limb width
     tip = rng.uniform(-0.008, 0.008, size=(4, 2))  # fringe tip jitter
@@ -206,11 +206,10 @@ def build_character(rng: np.random.Generator, unit: float) -> Character:
     curve = np.array([(0.232, 0.01), (0.262, 0.004), (0.29, -0.012), (0.302, -0.035), (0.296, -0.055)])
     head["ahoge"] = g.band(curve, np.linspace(0.011, 0.005, len(curve)))
     for side, sv in (("left", 1.0), ("right", -1.0)):
-        head[f"ear_{side}"] = g.ellipse(0.085, 0.083 * sv, 0.03, 0.017, n=24)
-        head[f"eye_white_{side}"] = g.ellipse(0.075, 0.038 * sv, 0.027, 0.021, n=36)
-        head[f"iris_{side}"] = g.ellipse(0.071, 0.037 * sv, 0.0195, 0.0145, n=32)
-        head[f"pupil_{side}"] = g.ellipse(0.069, 0.037 * sv, 0.0095, 0.007, n=20)
-        head[f"lid_{side}"] = g.band(g.arc(0.075, 0.038 * sv, 0.029, 0.024, -80.0, 80.0, 18), 0.0058)
+        head[f"eye_white_{side}"] = g.ellipse(0.075, 0.038 * sv, 0.027, 0.022, n=36)
+        head[f"iris_{side}"] = g.ellipse(0.078, 0.037 * sv, 0.02, 0.0135, n=32)
+        head[f"pupil_{side}"] = g.ellipse(0.077, 0.037 * sv, 0.0095, 0.0065, n=20)
+        head[f"lid_{side}"] = g.band(g.arc(0.075, 0.038 * sv, 0.027, 0.022, -85.0, 85.0, 18), 0.0055)
         head[f"brow_{side}"] = g.band(g.arc(0.076, 0.038 * sv, 0.048, 0.03, -36.0, 36.0, 12), 0.0058)
     head["mouth"] = g.ellipse(0.03, 0.0, 0.0085, 0.016, n=24)
     for name, poly in head.items():
@@ -249,7 +248,7 @@ SHADE_CANDIDATES: tuple[str, ...] = tuple(f"{n}.shade" for n, _, _ in _SHADE_SPE
 _LEGS = tuple(f"{p}_{s}" for s in ("left", "right") for p in ("upper_leg", "lower_leg", "foot"))
 _BODY = ("shorts", "neck", "torso", "button_1", "button_2", "button_3", "belt", "buckle")
 _HEAD = (
-    "collar_left", "collar_right", "ear_left", "ear_right", "head",
+    "collar_left", "collar_right", "head",
     "eye_white_left", "iris_left", "pupil_left", "lid_left",
     "eye_white_right", "iris_right", "pupil_right", "lid_right",
     "brow_left", "brow_right", "mouth", "side_strand_left", "side_strand_right",

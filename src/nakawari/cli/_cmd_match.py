@@ -1,38 +1,18 @@
-"""Command line: ``nakawari match|synth|...``.
-
-Every command turns bad input into one line on stderr naming the file and the problem,
-exit code 2, no traceback and no partial output.
-"""
+"""``nakawari match A B -o OUT``: closed-area and stroke correspondence of two keyframes."""
 
 from __future__ import annotations
 
 import argparse
-import sys
-import time
-from collections.abc import Callable, Sequence
+from collections.abc import Callable
 from pathlib import Path
 
-from . import __version__
+from ._common import Progress
 
-__all__ = ["main"]
-
-EXIT_BAD_INPUT = 2
-
-
-class _Progress:
-    """Stage-by-stage progress on stderr (silent with ``--quiet``)."""
-
-    def __init__(self, quiet: bool) -> None:
-        self.quiet = quiet
-        self.t0 = time.perf_counter()
-
-    def __call__(self, message: str) -> None:
-        if not self.quiet:
-            print(f"[{time.perf_counter() - self.t0:6.2f}s] {message}", file=sys.stderr, flush=True)
+__all__ = ["register"]
 
 
 def _constraints_from(corr: dict, n_a: int, n_b: int, say: Callable[[str], None]):
-    from .match import Constraints
+    from ..match import Constraints
 
     def ok_pair(p: list) -> bool:
         return len(p) == 2 and 1 <= int(p[0]) <= n_a and 1 <= int(p[1]) <= n_b
@@ -58,11 +38,11 @@ def _constraints_from(corr: dict, n_a: int, n_b: int, say: Callable[[str], None]
 
 
 def cmd_match(args: argparse.Namespace) -> int:
-    from . import export
-    from . import io as nio
-    from .pipeline import analyse_frame, correspond, pair_of
+    from .. import export
+    from .. import io as nio
+    from ..pipeline import analyse_frame, correspond, pair_of
 
-    say = _Progress(args.quiet)
+    say = Progress(args.quiet)
     out = Path(args.out)
     frames = {}
     for side, path in (("a", args.a), ("b", args.b)):
@@ -105,13 +85,10 @@ def cmd_match(args: argparse.Namespace) -> int:
     return 0
 
 
-def _parser() -> argparse.ArgumentParser:
-    from .label import PRESETS
-    from .match import METHODS
-
-    p = argparse.ArgumentParser(prog="nakawari", description=__doc__.splitlines()[0])
-    p.add_argument("--version", action="version", version=f"nakawari {__version__}")
-    sub = p.add_subparsers(dest="command", required=True)
+def register(sub: argparse._SubParsersAction) -> None:
+    """Add the ``match`` command."""
+    from ..label import PRESETS
+    from ..match import METHODS
 
     m = sub.add_parser("match", help="closed-area and stroke correspondence of two keyframes")
     m.add_argument("a", help="keyframe A (PNG, JPEG, ...)")
@@ -121,23 +98,3 @@ def _parser() -> argparse.ArgumentParser:
     m.add_argument("--preset", choices=sorted(PRESETS), default="default", help="labeling constants (default: %(default)s)")
     m.add_argument("-q", "--quiet", action="store_true", help="no progress on stderr")
     m.set_defaults(func=cmd_match)
-    return p
-
-
-def main(argv: Sequence[str] | None = None) -> int:
-    """Entry point of the ``nakawari`` console script."""
-    from .io import InputError
-
-    args = _parser().parse_args(argv)
-    try:
-        return int(args.func(args))
-    except InputError as err:
-        print(f"nakawari: error: {err}", file=sys.stderr)
-        return EXIT_BAD_INPUT
-    except KeyboardInterrupt:
-        print("nakawari: interrupted", file=sys.stderr)
-        return 130
-
-
-if __name__ == "__main__":  # pragma: no cover
-    sys.exit(main())
