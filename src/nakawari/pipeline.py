@@ -13,7 +13,7 @@ import numpy as np
 
 from .depth import DepthOrder, estimate_depth
 from .label import PRESETS, Labeling, label_areas
-from .match import Constraints, FrameFeatures, Matching, PairFeatures, frame_features, match, pair_features
+from .match import DEFAULT_METHOD, Constraints, FrameFeatures, Matching, PairFeatures, frame_features, match, pair_features
 from .strokes import Stroke, StrokeMatching, match_strokes, trace_strokes
 
 __all__ = ["Correspondence", "Frame", "analyse_frame", "correspond", "pair_of"]
@@ -70,7 +70,7 @@ def correspond(
     a: Frame,
     b: Frame,
     *,
-    method: str = "scd",
+    method: str = DEFAULT_METHOD,
     constraints: Constraints | None = None,
     features: PairFeatures | None = None,
 ) -> Correspondence:

@@ -88,13 +88,13 @@ def cmd_match(args: argparse.Namespace) -> int:
 def register(sub: argparse._SubParsersAction) -> None:
     """Add the ``match`` command."""
     from ..label import PRESETS
-    from ..match import METHODS
+    from ..match import DEFAULT_METHOD, METHODS
 
     m = sub.add_parser("match", help="closed-area and stroke correspondence of two keyframes")
     m.add_argument("a", help="keyframe A (PNG, JPEG, ...)")
     m.add_argument("b", help="keyframe B")
     m.add_argument("-o", "--out", required=True, help="output folder")
-    m.add_argument("--method", choices=METHODS, default=METHODS[-1], help="matcher (default: %(default)s)")
+    m.add_argument("--method", choices=METHODS, default=DEFAULT_METHOD, help="matcher (default: %(default)s)")
     m.add_argument("--preset", choices=sorted(PRESETS), default="default", help="labeling constants (default: %(default)s)")
     m.add_argument("-q", "--quiet", action="store_true", help="no progress on stderr")
     m.set_defaults(func=cmd_match)

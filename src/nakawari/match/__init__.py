@@ -14,6 +14,7 @@ from ._types import Constraints, Matching
 
 __all__ = sorted(
     [
+        "DEFAULT_METHOD",
         "METHODS",
         "Constraints",
         "FrameFeatures",
@@ -29,6 +30,8 @@ __all__ = sorted(
 
 #: Matching methods: the paper's three variants.
 METHODS = ("s", "sc", "scd")
+#: The method used when none is named.
+DEFAULT_METHOD = "scd"
 
 
 def match(
@@ -36,7 +39,7 @@ def match(
     lb: Labeling,
     features: PairFeatures,
     *,
-    method: str = "scd",
+    method: str = DEFAULT_METHOD,
     depth_a: DepthOrder | None = None,
     depth_b: DepthOrder | None = None,
     constraints: Constraints | None = None,

@@ -2,8 +2,6 @@
 
 from __future__ import annotations
 
-import math
-
 import numpy as np
 
 from . import _character as ch
@@ -11,7 +9,10 @@ from . import _geometry as g
 from . import _render as r
 from ._types import KINDS, SynthCase, frozen
 
-__all__ = ["character_case", "render_frame", "stream"]
+__all__ = ["MIN_AREA", "character_case", "render_frame", "stream"]
+
+#: Closed areas (4-connected non-line pixels) smaller than this are filled with ink.
+MIN_AREA = 10
 
 _SUPERSAMPLE = 2
 _WIDTH_RANGE = (0.55, 1.7)
@@ -40,6 +41,7 @@ def render_frame(
 ) -> tuple[np.ndarray, np.ndarray]:
     """RGB image and parts map of one frame from its label maps."""
     inks = r.draw_inks(labels_ss, labels, factor, width, parent_of, colour_of, width_mult=width_mult)
+    r.fill_fragments(inks, min_area=MIN_AREA)
     if gaps is not None:
         rng, rate = gaps
         n_bnd = int(np.count_nonzero(labels[:, :-1] != labels[:, 1:]))
@@ -105,9 +107,9 @@ def character_case(
     shades: list[str] = []
     if "shade" in degradations:
         rng = stream(seed, kind, _SHADE)
-        pick = rng.random(len(ch.SHADE_CANDIDATES)) < 0.6
-        if pick.sum() < 4:
-            pick[rng.choice(len(pick), size=4, replace=False)] = True
+        pick = rng.random(len(ch.SHADE_CANDIDATES)) < 0.65
+        if pick.sum() < 6:
+            pick[rng.choice(len(pick), size=6, replace=False)] = True
         shades = [s for s, p in zip(ch.SHADE_CANDIDATES, pick, strict=True) if p]
     names += shades
     ids = {n: i for i, n in enumerate(names)}
@@ -186,5 +188,5 @@ def character_case(
         degradations=degradations,
         size=size,
         line_width=width,
-        stroke_gap=gap if not math.isnan(gap) else 5.0,
+        stroke_gap=gap,
     )

@@ -28,6 +28,7 @@ __all__ = [
     "compose",
     "cut_gaps",
     "draw_inks",
+    "fill_fragments",
     "jpeg",
     "line_mask",
     "paint",
@@ -146,6 +147,21 @@ def draw_inks(
     for k, bmask in enumerate(boundary_classes(labels, parent_of, colour_of)):
         np.maximum(inks[k], np.where(bmask, _FORCED_INK, 0.0).astype(np.float32), out=inks[k])
     return inks
+
+
+def fill_fragments(inks: np.ndarray, *, min_area: int) -> int:
+    """Fill closed areas (4-connected) below ``min_area`` px with black ink, in place.
+
+    Returns the number of areas filled.
+    """
+    free = (~line_mask(inks)).astype(np.uint8)
+    n, lab, stats, _ = cv2.connectedComponentsWithStats(free, connectivity=4)
+    small = np.nonzero(stats[1:, cv2.CC_STAT_AREA] < min_area)[0] + 1
+    if small.size:
+        sel = np.zeros(n, dtype=bool)
+        sel[small] = True
+        inks[0][sel[lab]] = 1.0
+    return int(small.size)
 
 
 def cut_gaps(
