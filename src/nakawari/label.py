@@ -221,8 +221,8 @@ def close_gaps(line: np.ndarray, *, max_gap: float) -> np.ndarray:
     3. steps 1-2 repeat on the still unlabelled pixels with ``R`` halved, down to 1, so
        small and thin areas get fragments of their own; what is left after that becomes
        fragments of its own;
-    4. a fragment made at a smaller radius that touches one of a larger radius directly
-       (no line between them) along at least 10% of its perimeter is a corner the ball
+    4. a fragment that touches one made at the same or a larger radius directly
+       (no line between them) along at least 5% of its perimeter is a corner the ball
        could not reach, and is merged into it;
     5. a connected area that no line end touches cannot have leaked through a gap, so
        it is kept whole instead of being cut into fragments at its narrow necks.
@@ -257,9 +257,7 @@ def close_gaps(line: np.ndarray, *, max_gap: float) -> np.ndarray:
         free = (~line) & (out == 0)
         if not free.any():
             break
-        # the image border is a wall: a ball may not roll round the end of a line
-        # that stops just short of the border
-        core = _cv.distance_to_zero(np.pad(free, 1))[1:-1, 1:-1] > r if r >= 1 else free
+        core = _cv.distance_to_zero(free) > r if r >= 1 else free
         if core.any():
             n, comp = cv2.connectedComponents(
                 core.astype(np.uint8), connectivity=4, ltype=cv2.CV_32S
@@ -274,7 +272,7 @@ def close_gaps(line: np.ndarray, *, max_gap: float) -> np.ndarray:
         if r < 1:
             break
         r //= 2
-    balls = _merge_fragments(out, np.array(radii), 0.1)
+    balls = _merge_fragments(out, np.array(radii), 0.05)
     # An area that no line end touches cannot have leaked through a gap: keep it whole,
     # so narrow necks of closed areas are not cut. Only areas open to a line end take
     # the trapped-ball fragments.
@@ -313,7 +311,7 @@ def _merge_fragments(lab: np.ndarray, radii: np.ndarray, fraction: float) -> np.
     best: dict[int, tuple[int, int]] = {}
     for i, j, c in zip((keys // (n + 1)).tolist(), (keys % (n + 1)).tolist(), counts.tolist()):
         for s, t in ((i, j), (j, i)):
-            if radii[t] > radii[s] and c > best.get(s, (0, 0))[0]:
+            if radii[t] >= radii[s] and c > best.get(s, (0, 0))[0]:
                 best[s] = (c, t)
     parent = np.arange(n + 1)
 
