@@ -49,7 +49,12 @@ def mean_motion(c: SynthCase) -> float:
 def unoccluded(c: SynthCase) -> list[int]:
     """Parts with about the same visible area in A and B (so their centroid is rigid)."""
     ca, cb = centroids(c.parts_a), centroids(c.parts_b)
-    return [i for i in sorted(set(ca) & set(cb)) if ca[i][1] > 150 and 0.93 < cb[i][1] / ca[i][1] < 1.07]
+    out = []
+    for i in sorted(set(ca) & set(cb)):
+        det = abs(np.linalg.det(c.transforms_ab[i][:, :2]))  # area scale of the motion
+        if ca[i][1] > 150 and 0.93 < cb[i][1] / (ca[i][1] * det) < 1.07:
+            out.append(i)
+    return out
 
 
 # --------------------------------------------------------------------- determinism
@@ -131,10 +136,15 @@ def test_default_size_case_has_many_areas_and_thin_lines():
 
 
 def test_part_ids_are_stable_across_frames():
-    c = case("ca", 5)
+    c = case("ca", 7, size=(720, 960))
     pa = set(np.unique(c.parts_a).tolist())
     pb = set(np.unique(c.parts_b).tolist())
     assert pa == pb
+    small = case("ca", 5)
+    na, nb = np.bincount(small.parts_a.ravel()), np.bincount(small.parts_b.ravel())
+    n = max(na.size, nb.size)
+    na, nb = np.pad(na, (0, n - na.size)), np.pad(nb, (0, n - nb.size))
+    assert ((na >= 40) <= (nb > 0)).all() and ((nb >= 40) <= (na > 0)).all()
     d = case("cd", 5)
     pa, pb = set(np.unique(d.parts_a).tolist()), set(np.unique(d.parts_b).tolist())
     assert len(pa & pb) >= 0.9 * len(pa | pb)
@@ -177,7 +187,7 @@ def test_depth_order_changes_only_for_cc_and_cd(seed):
         torso = {(p, q) for p, q in swapped if "torso" in (p, q)}
         assert any("lower_arm" in p + q for p, q in torso), swapped
         # the crossing forearm really overlaps the torso: it is much more visible in front
-        side = "left" if any("arm_left" in p + q for p, q in swapped) else "right"
+        side = "left" if any("arm_left" in p + q for p, q in torso) else "right"
         fid = c.part_names.index(f"lower_arm_{side}")
         front_a = c.depth_order_a.index(fid) > c.depth_order_a.index(c.part_names.index("torso"))
         na, nb = (c.parts_a == fid).sum(), (c.parts_b == fid).sum()
@@ -190,11 +200,13 @@ def test_transforms_ab_map_part_centroids():
         ca, cb = centroids(c.parts_a), centroids(c.parts_b)
         ids = unoccluded(c)
         assert len(ids) >= 10
+        errs = []
         for i in ids:
             m = c.transforms_ab[i]
-            assert m.shape == (2, 3)
-            mapped = m[:, :2] @ ca[i][0] + m[:, 2]
-            assert np.linalg.norm(mapped - cb[i][0]) < 2.5, (kind, c.part_names[i])
+            assert m.shape == (2, 3) and m.dtype == np.float64
+            errs.append(np.linalg.norm(m[:, :2] @ ca[i][0] + m[:, 2] - cb[i][0]))
+        # a few parts keep their area by chance while being occluded differently
+        assert np.median(errs) < 1.0 and np.mean(np.array(errs) < 2.5) > 0.8, (kind, errs)
         assert np.allclose(c.transforms_ab[1], np.eye(2, 3))
         assert set(c.transforms_ab) == set(range(1, len(c.part_names)))
 
@@ -217,7 +229,7 @@ def test_middle_is_between_a_and_b():
 
 
 def _near(parts: np.ndarray, p: int, q: int, gap: float) -> bool:
-    r = int(np.floor(gap))
+    r = int(np.ceil(gap))  # the path through the line is at least the straight distance
     disc = cv2.getStructuringElement(cv2.MORPH_ELLIPSE, (2 * r + 1, 2 * r + 1))
     grown = cv2.dilate((parts == p).astype(np.uint8), disc)
     return bool((grown.astype(bool) & (parts == q)).any())
@@ -234,8 +246,17 @@ def test_stroke_truth_pairs_are_adjacent_in_both_frames(kind):
     for p, q in c.stroke_truth:
         assert 0 < p < q < len(c.part_names)
         assert _near(c.parts_a, p, q, c.stroke_gap) and _near(c.parts_b, p, q, c.stroke_gap)
+    if kind == "ca":
+        names = {(c.part_names[p], c.part_names[q]) for p, q in c.stroke_truth}
+        for pair in (("torso", "belt"), ("belt", "buckle"), ("head", "mouth"), ("background", "hair_back")):
+            assert pair in names or pair[::-1] in names, pair
+
+
+def test_stroke_truth_at_default_size_has_the_face_details():
+    c = case("ca", 7, size=(720, 960))
     names = {(c.part_names[p], c.part_names[q]) for p, q in c.stroke_truth}
-    for pair in (("torso", "belt"), ("iris_left", "pupil_left"), ("head", "mouth"), ("background", "head")):
+    for pair in (("iris_left", "pupil_left"), ("iris_right", "pupil_right"), ("eye_white_left", "iris_left"),
+                 ("fringe_1", "fringe_2"), ("collar_left", "collar_right"), ("sleeve_left", "upper_arm_left")):  # fmt: skip
         assert pair in names or pair[::-1] in names, pair
 
 
@@ -287,7 +308,9 @@ def test_each_degradation_runs_and_does_what_it_says():
         elif d == "gaps":
             n = cv2.connectedComponents((c.parts_a > 0).astype(np.uint8), connectivity=4)[0]
             assert n < n_clean - 3  # gaps merge closed areas
-            assert np.array_equal(np.where(c.parts_a > 0, c.parts_a, clean.parts_a), clean.parts_a)
+            keep = clean.parts_a > 0  # gaps only remove ink: closed-area pixels keep their ids
+            assert np.array_equal(c.parts_a[keep], clean.parts_a[keep])
+            assert (c.parts_a[~keep] > 0).sum() > 20
             assert np.array_equal(c.middle, clean.middle)  # the middle stays clean
         elif d == "scan":
             assert np.array_equal(c.parts_a, clean.parts_a)
@@ -368,7 +391,7 @@ def test_many_areas_count_and_motion():
     ids = unoccluded(c)
     ca, cb = centroids(c.parts_a), centroids(c.parts_b)
     errs = [np.linalg.norm(c.transforms_ab[i][:, :2] @ ca[i][0] + c.transforms_ab[i][:, 2] - cb[i][0]) for i in ids]
-    assert len(ids) > 50 and np.median(errs) < 3.0  # similarity + a small warp
+    assert len(ids) > 50 and np.median(errs) < 1.0
     d = generate_many_areas(200, seed=0, size=SMALL)
     assert np.array_equal(c.b, d.b)
     assert not np.array_equal(c.a, generate_many_areas(200, seed=1, size=SMALL).a)

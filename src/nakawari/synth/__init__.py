@@ -21,8 +21,8 @@ ink, before the ``"scan"`` and ``"jpeg"`` noise.
 Kinds of cut
 ------------
 ``"ca"``
-    Little movement: joints change by at most ~3 degrees, the root by a few px,
-    about 1.5 degrees and 1 % of scale.
+    Little movement: joints change by at most 2.5 degrees (1 for spine and neck), the
+    root by at most 4 px, 1 degree and 1 % of scale.
 ``"cb"``
     Large movement: limbs change by 25-55 degrees, the head by 10-18, the root moves by
     9-18 % of the width and turns by 5-12 degrees, scale changes by up to 10 %.
@@ -66,7 +66,10 @@ from __future__ import annotations
 
 from collections.abc import Iterator
 
+import numpy as np
+
 from ._case import character_case
+from ._many import cell_spacing, many_case
 from ._render import stroke_pairs
 from ._types import DEGRADATIONS, KINDS, SynthCase, check_degradations, check_kind, check_seed, check_size
 
@@ -174,5 +177,50 @@ def generate_many_areas(
     size: tuple[int, int] = (1080, 1920),
     line_width: float = 3.0,
 ) -> SynthCase:
-    """Placeholder, replaced below."""
-    raise NotImplementedError
+    """Generate a pair with about ``n_areas`` closed areas (Voronoi cells), kind ``"many"``.
+
+    The cells of a jittered grid fill a rounded sheet on the background; B is the sheet
+    moved by a shift of 1-3 % of the frame, a rotation of 1-3 degrees, a scale change
+    of up to 2 % and a smooth warp of about 0.1 cell. The parts maps are exact;
+    ``transforms_ab`` holds, for every cell, the similarity translated so that the cell's
+    Voronoi seed maps exactly (the warp's small rotation/shear is left out). The middle
+    frame is the motion at t = 0.5. Meant to time matching from 50 to 1000+ areas.
+
+    Parameters
+    ----------
+    n_areas : int
+        Wanted number of closed areas in A (background included), at least 2; the cells
+        must stay at least ``max(12, 4 * line_width)`` px wide.
+    seed : int
+        Non-negative seed.
+    size : (int, int)
+        ``(height, width)``, each in [64, 8192].
+    line_width : float
+        Line width in px.
+
+    Returns
+    -------
+    SynthCase
+
+    Examples
+    --------
+    >>> case = generate_many_areas(20, seed=0, size=(120, 160))
+    >>> case.kind, case.parts_a.shape
+    ('many', (120, 160))
+    """
+    seed = check_seed(seed)
+    size = check_size(size)
+    checked = _check_width(line_width)
+    width = 3.0 if checked is None else checked
+    if isinstance(n_areas, bool) or not isinstance(n_areas, (int, np.integer)) or n_areas < 2:
+        raise ValueError(f"n_areas: expected an int >= 2, got {n_areas!r}")
+    smallest = max(12.0, 4.0 * width)
+    if cell_spacing(size, int(n_areas)) < smallest:
+        most = 2
+        while cell_spacing(size, most * 2) >= smallest:
+            most *= 2
+        raise ValueError(
+            f"n_areas: expected at most about {most} areas for size {size} "
+            f"(cells >= {smallest:g} px), got {n_areas}"
+        )
+    return many_case(int(n_areas), seed, size, width)

@@ -74,7 +74,7 @@ _COMFORT = {
 # An arm bent across the torso, used by the depth-change kinds so the arm overlaps it.
 _CROSS = {"upper_arm": (-22.0, 2.0), "lower_arm": (88.0, 120.0), "hand": (-10.0, 10.0)}
 # Joint changes between A and B: "small" (ca, cc) and "large" (cb, cd) magnitudes.
-_SMALL = {"spine": 1.5, "neck": 1.5, "head": 3.0}
+_SMALL = {"spine": 1.0, "neck": 1.0, "head": 2.5}
 _LARGE = {
     "spine": (4.0, 9.0), "neck": (6.0, 11.0), "head": (10.0, 18.0),
     "upper_arm": (25.0, 55.0), "lower_arm": (25.0, 55.0), "hand": (10.0, 25.0),
@@ -206,10 +206,10 @@ def build_character(rng: np.random.Generator, unit: float) -> Character:
     curve = np.array([(0.232, 0.01), (0.262, 0.004), (0.29, -0.012), (0.302, -0.035), (0.296, -0.055)])
     head["ahoge"] = g.band(curve, np.linspace(0.011, 0.005, len(curve)))
     for side, sv in (("left", 1.0), ("right", -1.0)):
-        head[f"eye_white_{side}"] = g.ellipse(0.075, 0.038 * sv, 0.027, 0.022, n=36)
-        head[f"iris_{side}"] = g.ellipse(0.078, 0.037 * sv, 0.02, 0.0135, n=32)
-        head[f"pupil_{side}"] = g.ellipse(0.077, 0.037 * sv, 0.0095, 0.0065, n=20)
-        head[f"lid_{side}"] = g.band(g.arc(0.075, 0.038 * sv, 0.027, 0.022, -85.0, 85.0, 18), 0.0055)
+        head[f"eye_white_{side}"] = g.ellipse(0.075, 0.039 * sv, 0.028, 0.024, n=36)
+        head[f"iris_{side}"] = g.ellipse(0.074, 0.037 * sv, 0.0205, 0.0135, n=32)
+        head[f"pupil_{side}"] = g.ellipse(0.073, 0.037 * sv, 0.0085, 0.0055, n=20)
+        head[f"lid_{side}"] = g.band(g.arc(0.075, 0.039 * sv, 0.028, 0.024, -75.0, 75.0, 18), 0.0055)
         head[f"brow_{side}"] = g.band(g.arc(0.076, 0.038 * sv, 0.048, 0.03, -36.0, 36.0, 12), 0.0058)
     head["mouth"] = g.ellipse(0.03, 0.0, 0.0085, 0.016, n=24)
     for name, poly in head.items():
@@ -231,7 +231,7 @@ def build_character(rng: np.random.Generator, unit: float) -> Character:
 
 # (parent part, du, dv): local offset of the lit copy; dv is flipped by the light side.
 _SHADE_SPEC: tuple[tuple[str, float, float], ...] = (
-    ("torso", -0.01, 0.05), ("shorts", 0.0, 0.05), ("head", 0.0, 0.035), ("neck", 0.0, 0.022),
+    ("torso", -0.01, 0.05), ("shorts", 0.0, 0.05), ("head", 0.02, 0.012), ("neck", 0.0, 0.022),
     ("hair_back", 0.0, 0.045), ("upper_arm_left", 0.0, 0.026), ("upper_arm_right", 0.0, 0.026),
     ("lower_arm_left", 0.0, 0.021), ("lower_arm_right", 0.0, 0.021), ("sleeve_left", 0.0, 0.032),
     ("sleeve_right", 0.0, 0.032), ("upper_leg_left", 0.0, 0.038), ("upper_leg_right", 0.0, 0.038),
@@ -356,7 +356,7 @@ def sample_pose_pair(
             mag = rng.uniform(*_LARGE[k]) * (0.5 if crossing else 1.0)
             jb[i] = _move(rng, jb[i], lo, hi, mag)
         else:
-            m = _SMALL.get(k, 3.0)
+            m = _SMALL.get(k, 2.5)
             jb[i] = float(np.clip(jb[i] + rng.uniform(-m, m), lo, hi))
     if large:
         rot = math.radians(rng.uniform(5.0, 12.0) * (1 if rng.random() < 0.5 else -1))
@@ -377,7 +377,7 @@ def sample_pose_pair(
         pose_b = Pose(
             pose_a.row + rng.uniform(-4.0, 4.0),
             pose_a.col + rng.uniform(-4.0, 4.0),
-            pose_a.angle + math.radians(rng.uniform(-1.5, 1.5)),
+            pose_a.angle + math.radians(rng.uniform(-1.0, 1.0)),
             pose_a.scale * rng.uniform(0.99, 1.01),
             tuple(jb),
         )

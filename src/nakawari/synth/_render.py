@@ -256,39 +256,39 @@ def jpeg(rgb: np.ndarray, quality: int) -> np.ndarray:
 
 
 def stroke_pairs(parts: np.ndarray, *, max_gap: float = 5.0) -> frozenset[tuple[int, int]]:
-    """Pairs ``(p, q)``, ``0 < p < q``, of parts with pixels at most ``max_gap`` apart.
+    """Pairs ``(p, q)``, ``0 < p < q``, of parts that face each other across a line.
 
-    Parts separated by a line of width ``w`` are found with ``max_gap`` about ``w + 2``.
+    Every line pixel (id 0) is given the id of its nearest non-line pixel; two parts are
+    adjacent where these regions touch and the two parts are at most about ``max_gap``
+    px apart there. Parts separated by a line of width ``w`` are found with ``max_gap``
+    about ``w + 2``; two parts touching directly (no line between) are adjacent too.
     """
     a = np.asarray(parts)
-    h, w = a.shape
-    rad = int(math.floor(max_gap))
-    line = (a == 0).astype(np.uint8)
-    k = 2 * rad + 1
-    near = cv2.dilate(line, cv2.getStructuringElement(cv2.MORPH_ELLIPSE, (k, k))).astype(bool)
-    # two different ids 4-adjacent with no line between them (a gap) also count
-    near[:-1, :] |= (a[:-1, :] != a[1:, :])
-    near[:, :-1] |= (a[:, :-1] != a[:, 1:])
-    rr, cc = np.nonzero(near & (a > 0))
-    if rr.size == 0:
+    if a.ndim != 2 or not np.issubdtype(a.dtype, np.integer):
+        raise ValueError(f"parts: expected a 2-D integer array, got {a.dtype} {a.shape}")
+    line = a == 0
+    if line.all():
         return frozenset()
-    p = a[rr, cc].astype(np.int64)
-    top = int(a.max()) + 1
+    if line.any():
+        dist, lab = cv2.distanceTransformWithLabels(
+            line.astype(np.uint8), cv2.DIST_L2, 5, labelType=cv2.DIST_LABEL_PIXEL
+        )
+        free = ~line
+        lut = np.zeros(int(lab.max()) + 1, dtype=np.int64)
+        lut[lab[free]] = a[free]
+        filled = lut[lab]
+    else:
+        dist = np.zeros(a.shape, dtype=np.float32)
+        filled = a.astype(np.int64)
+    top = int(filled.max()) + 1
     codes: list[np.ndarray] = []
-    for dr in range(0, rad + 1):
-        for dc in range(-rad, rad + 1):
-            if (dr == 0 and dc <= 0) or dr * dr + dc * dc > max_gap * max_gap:
-                continue
-            r2, c2 = rr + dr, cc + dc
-            ok = (r2 < h) & (c2 >= 0) & (c2 < w)
-            q = np.zeros_like(p)
-            q[ok] = a[r2[ok], c2[ok]]
-            sel = (q > 0) & (q != p)
-            if sel.any():
-                lo = np.minimum(p[sel], q[sel])
-                hi = np.maximum(p[sel], q[sel])
-                codes.append(np.unique(lo * top + hi))
-    if not codes:
-        return frozenset()
+    for x, y, dx, dy in (
+        (filled[:-1, :], filled[1:, :], dist[:-1, :], dist[1:, :]),
+        (filled[:, :-1], filled[:, 1:], dist[:, :-1], dist[:, 1:]),
+    ):
+        sel = (x != y) & (dx + dy + 1.0 <= max_gap)
+        lo = np.minimum(x[sel], y[sel])
+        hi = np.maximum(x[sel], y[sel])
+        codes.append(np.unique(lo * top + hi))
     u = np.unique(np.concatenate(codes))
     return frozenset((int(c // top), int(c % top)) for c in u)
