@@ -14,9 +14,15 @@ between different ids (line width ``line_width``, anti-aliased from a distance
 transform computed at 2x supersampling). The ``parts`` maps hold the label on every
 pixel whose clean intensity ``rint(255 * (1 - ink))`` is at least 128 and 0 on line
 pixels, so the connected components of non-line pixels are exactly the visible pieces
-of the parts (an area split by an occluder keeps its id in every piece; tiny fragments
-are kept as they are, never zeroed). The line/non-line decision is made on the clean
-ink, before the ``"scan"`` and ``"jpeg"`` noise.
+of the parts (4- or 8-connected alike; an area split by an occluder keeps its id in
+every piece). Tiny fragments, closed areas under 10 px (4-connected), are filled with
+black ink in the image and set to 0 in the parts map, so the image and the map agree.
+The line/non-line decision is made on the clean ink, before ``"gaps"`` are cut and
+before the ``"scan"`` and ``"jpeg"`` noise; the ``"shade"`` lines count as line.
+
+Part names say the *image* side: ``"upper_arm_left"`` is the arm on the left of the
+picture. Part ids are fixed: the 45 base parts always have the same ids (1 =
+``"background"``), and ``"shade"`` appends its parts after them.
 
 Kinds of cut
 ------------
@@ -51,8 +57,8 @@ Degradations
     Line width varies smoothly along strokes between 0.55x and 1.7x (independently in
     each frame, also in the middle).
 ``"gaps"``
-    Gaps 1-4 px long are cut across simple strokes at random places in A and B (about
-    one per 100-250 px of stroke). The parts maps keep the part ids in the gaps.
+    Gaps 1-4 px long are cut across simple strokes (away from junctions) at random
+    places in A and B, roughly one per 200-400 px of stroke. The parts maps keep the part ids in the gaps.
 ``"scan"``
     Off-white paper with a slight gradient, grey ink, slight blur and gaussian noise.
 ``"jpeg"``

@@ -299,10 +299,10 @@ def _fits(char: Character, pose: Pose, size: tuple[int, int], margin: float) -> 
     return r0 >= margin * h and c0 >= margin * w and r1 <= (1 - margin) * h and c1 <= (1 - margin) * w
 
 
-def _centre(char: Character, pose: Pose, size: tuple[int, int]) -> Pose:
-    """Shift the root so the character's bounding box is centred (vertically) in frame."""
+def _centre(char: Character, pose: Pose, size: tuple[int, int], offset: float) -> Pose:
+    """Shift the root so the bounding box is vertically centred in frame, plus ``offset``."""
     r0, c0, r1, c1 = _bbox(char, pose)
-    dr = size[0] / 2.0 - (r0 + r1) / 2.0
+    dr = size[0] / 2.0 - (r0 + r1) / 2.0 + offset
     return Pose(pose.row + dr, pose.col, pose.angle, pose.scale, pose.joints)
 
 
@@ -340,9 +340,7 @@ def sample_pose_pair(
         scale=rng.uniform(0.93, 1.02),
         joints=tuple(float(x) for x in joints),
     )
-    pose_a = _centre(char, pose_a, size)
-    pose_a = Pose(pose_a.row + rng.uniform(-0.02, 0.02) * h, *(pose_a.col, pose_a.angle, pose_a.scale),
-                  pose_a.joints)  # fmt: skip
+    pose_a = _centre(char, pose_a, size, rng.uniform(-0.02, 0.02) * h)
     pose_a = _clamp_into(char, pose_a, size, 0.01)
     large = kind in ("cb", "cd")
     jb = list(pose_a.joints)

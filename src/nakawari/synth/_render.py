@@ -198,7 +198,7 @@ def cut_gaps(
         br, bc = np.nonzero(bnd[r - rad : r + rad + 1, c - rad : c + rad + 1])
         pts = np.stack([br, bc], axis=1).astype(np.float64) - rad
         cov = pts.T @ pts
-        evals, evecs = np.linalg.eigh(cov)
+        _, evecs = np.linalg.eigh(cov)
         t = evecs[:, 1]  # stroke tangent
         length = rng.uniform(1.0, 4.0)
         yy, xx = np.mgrid[-rad : rad + 1, -rad : rad + 1].astype(np.float64)
@@ -262,6 +262,15 @@ def stroke_pairs(parts: np.ndarray, *, max_gap: float = 5.0) -> frozenset[tuple[
     adjacent where these regions touch and the two parts are at most about ``max_gap``
     px apart there. Parts separated by a line of width ``w`` are found with ``max_gap``
     about ``w + 2``; two parts touching directly (no line between) are adjacent too.
+
+    Examples
+    --------
+    >>> import numpy as np
+    >>> parts = np.array([[2, 2, 0, 0, 3, 3, 0, 0, 0, 0, 0, 0, 4]])
+    >>> sorted(stroke_pairs(parts))
+    [(2, 3)]
+    >>> sorted(stroke_pairs(parts, max_gap=8.0))
+    [(2, 3), (3, 4)]
     """
     a = np.asarray(parts)
     if a.ndim != 2 or not np.issubdtype(a.dtype, np.integer):

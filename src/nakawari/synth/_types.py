@@ -49,7 +49,8 @@ class SynthCase:
         corresponds to the stroke between p and q in B.
     transforms_ab : dict of int to numpy.ndarray
         Part id -> 2x3 float64 matrix taking ``(row, col, 1)`` in A to ``(row, col)`` in B
-        (exact for the rigid parts of the character; a similarity fit for "many").
+        (exact for the rigid parts of the character, camera included; for "many" the
+        sheet's similarity, translated to follow the warp at each cell's seed).
     depth_order_a, depth_order_b : tuple of int
         Part ids back to front as painted in A and in B.
     kind : str
