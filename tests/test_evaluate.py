@@ -331,3 +331,17 @@ def test_synthetic_case_runs_and_corrections_complete():
 def test_unknown_method_is_rejected():
     with pytest.raises(ValueError, match="methods: expected names from"):
         ev.check_methods(["s", "nope"])
+
+
+# ---------------------------------------------------------------------- real data (skipped without it)
+
+
+def test_purity_on_a_real_cel_default_vs_paper_preset(data_dir):
+    from nakawari.io import read_image
+    from nakawari.label import PRESETS
+
+    line = read_image(data_dir / "real" / "cels" / "line" / "0001.png")
+    gt = read_image(data_dir / "real" / "cels" / "gt" / "0001.png")
+    good = ev.labeling_purity(label_areas(line, params=PRESETS["default"]).filled, gt)
+    paper = ev.labeling_purity(label_areas(line, params=PRESETS["paper"]).filled, gt)
+    assert good > 0.99 and paper < 0.7

@@ -50,7 +50,7 @@ def summarise(pairs: Sequence[PairScore]) -> dict[str, dict[str, dict[str, float
                 "area": mean([p.area.accuracy if p.area else None for p in sel]),
                 "line": mean([p.line.accuracy if p.line else None for p in sel]),
                 "corrections": mean([p.corrections for p in sel]),
-                "incomplete": sum(1 for p in sel if p.complete is False),
+                "incomplete": sum(1 for p in sel if p.complete is False) if any(p.complete is not None for p in sel) else None,
             }
     return out
 
