@@ -1,0 +1,340 @@
+"""Stroke tracks from A to B and their position at any time t.
+
+A *track* is one stroke's journey: a matched stroke pair with corresponding vertices, or
+an unmatched stroke of one key. Tracks are built once (:func:`plan_inbetween`) and
+evaluated at any t (:func:`interpolate`).
+
+``"linear"`` blends the vertex positions directly: ``x(t) = (1 - t) x_A + t x_B``.
+
+``"motion"`` (the default) moves each stroke with the areas it bounds. Stroke A is mapped
+into B by each of its (matched, non-background) areas' motions; the area whose motion
+carries it closer to stroke B gets the larger weight, ``w_k ~ exp(-d_k / sigma)`` with
+``d_k`` the mean distance to stroke B and ``sigma`` half the line width, so an outline
+drawn over another area follows the area it belongs to. Then
+
+    ``x(t) = sum_k w_k M_k(t) x_A  +  t * (x_B - sum_k w_k M_k(1) x_A)``
+
+where ``M_k(t)`` is the area's motion interpolated on arcs (see ``_motion``) and the
+second term is the residual deformation, blended linearly; at t = 1 every vertex lands
+exactly on B. Line widths and colours are blended linearly in both modes.
+
+An unmatched stroke of A moves with its areas (motion mode) and fades out, holds until
+the middle, or hides; one of B is moved back from B by the inverse motion and fades in.
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass
+
+import cv2
+import numpy as np
+from scipy.spatial import cKDTree
+
+from ._motion import AreaMotions, _inverse, apply, estimate_motions
+from ._vertex import align_pair, arc_lengths, resample
+
+__all__ = ["INTERPS", "UNMATCHED", "Inbetweening", "StrokeFrame", "Track", "interpolate", "plan_inbetween"]
+
+#: Interpolation modes; the first is the default.
+INTERPS: tuple[str, ...] = ("motion", "linear")
+#: What unmatched strokes do in the inbetweens.
+UNMATCHED: tuple[str, ...] = ("fade", "hold", "hide")
+
+
+@dataclass(frozen=True)
+class Track:
+    """One stroke from key A to key B.
+
+    Attributes
+    ----------
+    id : str
+        ``"s<id>"`` for a track with a stroke of A (A's stroke id), ``"b<id>"`` for a
+        stroke of B alone. The same in every exported frame.
+    stroke_a, stroke_b : int
+        Stroke ids in A and B, 0 for none.
+    points_a, points_b : (K, 2) float64
+        Corresponding vertices (row, col) at t = 0 and t = 1. For an unmatched stroke the
+        missing side is where its areas' motion takes it (or the same points, in linear).
+    widths_a, widths_b : (K,) float64
+        Line widths in px.
+    colour_a, colour_b : (3,) float64
+        Line colour (RGB) in each key.
+    motion : (2,) int64
+        Indices into :attr:`Inbetweening.motions` of the areas it follows, -1 for none.
+    weights : (2,) float64
+        Their weights (summing to 1 where any motion is used).
+    """
+
+    id: str
+    stroke_a: int
+    stroke_b: int
+    points_a: np.ndarray
+    points_b: np.ndarray
+    widths_a: np.ndarray
+    widths_b: np.ndarray
+    colour_a: np.ndarray
+    colour_b: np.ndarray
+    motion: np.ndarray
+    weights: np.ndarray
+
+    @property
+    def kind(self) -> str:
+        """``"matched"``, ``"a_only"`` or ``"b_only"``."""
+        if self.stroke_a and self.stroke_b:
+            return "matched"
+        return "a_only" if self.stroke_a else "b_only"
+
+
+@dataclass(frozen=True)
+class Inbetweening:
+    """Everything needed to draw the inbetweens of a key pair at any time."""
+
+    shape: tuple[int, int]
+    tracks: tuple[Track, ...]
+    motions: AreaMotions
+    interp: str
+
+    @property
+    def unmatched_a(self) -> tuple[int, ...]:
+        """Stroke ids of A with no partner."""
+        return tuple(t.stroke_a for t in self.tracks if t.kind == "a_only")
+
+    @property
+    def unmatched_b(self) -> tuple[int, ...]:
+        """Stroke ids of B with no partner."""
+        return tuple(t.stroke_b for t in self.tracks if t.kind == "b_only")
+
+
+@dataclass(frozen=True)
+class StrokeFrame:
+    """The strokes of one frame: polylines with widths, colours and opacities.
+
+    ``points[k]`` is (K, 2) (row, col); ``colours`` (n, 3) uint8 RGB; ``opacity`` (n,).
+    """
+
+    t: float
+    shape: tuple[int, int]
+    ids: tuple[str, ...]
+    points: tuple[np.ndarray, ...]
+    widths: tuple[np.ndarray, ...]
+    colours: np.ndarray
+    opacity: np.ndarray
+
+
+def _stroke_colour(dark: np.ndarray, points: np.ndarray) -> np.ndarray:
+    h, w = dark.shape[:2]
+    r = np.clip(np.rint(points[:, 0]).astype(int), 0, h - 1)
+    c = np.clip(np.rint(points[:, 1]).astype(int), 0, w - 1)
+    return np.median(dark[r, c].astype(np.float64), axis=0)
+
+
+def _darkest(image: np.ndarray) -> np.ndarray:
+    """Per-channel 3x3 minimum: the ink colour next to each traced vertex."""
+    return cv2.erode(np.ascontiguousarray(image), np.ones((3, 3), np.uint8))
+
+
+def _chamfer(moved: np.ndarray, tree: cKDTree) -> float:
+    return float(tree.query(moved, k=1)[0].mean())
+
+
+def _check_interp(interp: str) -> str:
+    if interp not in INTERPS:
+        raise ValueError(f"interp: expected one of {', '.join(INTERPS)}, got {interp!r}")
+    return interp
+
+
+def plan_inbetween(fa, fb, correspondence, *, interp: str = "motion", spacing: float = 2.0) -> Inbetweening:
+    """Build the stroke tracks of a key pair.
+
+    Parameters
+    ----------
+    fa, fb : nakawari.pipeline.Frame
+        The analysed keys.
+    correspondence : nakawari.pipeline.Correspondence
+        Their area and stroke correspondence.
+    interp : str
+        One of :data:`INTERPS`.
+    spacing : float
+        Vertex spacing in px along the tracks.
+
+    Returns
+    -------
+    Inbetweening
+    """
+    interp = _check_interp(interp)
+    if not spacing > 0:
+        raise ValueError(f"spacing: expected a positive number of px, got {spacing!r}")
+    la, lb = fa.labeling, fb.labeling
+    if la.labels.shape != lb.labels.shape:
+        raise ValueError(f"frames: expected keys of the same size, got {la.labels.shape} and {lb.labels.shape}")
+    lw = float(max(la.line_width, lb.line_width, 1.0))
+    m = correspondence.matching
+    a2b, b2a = m.a_to_b(), m.b_to_a()
+    area_pairs = {int(a): int(a2b[a]) for a in range(1, m.n_a + 1) if a2b[a]}
+    pairs = np.asarray(correspondence.strokes.pairs, np.int64).reshape(-1, 2)
+    motions = estimate_motions(
+        fa.strokes, fb.strokes, pairs, area_pairs,
+        centroids_a=la.centroids, centroids_b=lb.centroids, areas_a=la.areas,
+        adjacency_a=la.adjacency, background_a=la.background, tol=lw,
+    )  # fmt: skip
+    dark_a, dark_b = _darkest(fa.image), _darkest(fb.image)
+    by_a = {s.id: s for s in fa.strokes}
+    by_b = {s.id: s for s in fb.strokes}
+    sigma = max(0.5 * lw, 0.75)
+    none = np.array([-1, -1], np.int64)
+    tracks: list[Track] = []
+
+    def candidates(regions: tuple[int, int]) -> list[int]:
+        out = []
+        for r in dict.fromkeys(regions):
+            k = motions.index(int(r)) if r != la.background else -1
+            if k >= 0:
+                out.append(k)
+        return out
+
+    def moved_by(ks: list[int], ws: np.ndarray, pts: np.ndarray) -> np.ndarray:
+        if not ks:
+            return pts.copy()
+        return sum(w * apply(motions.matrices[k], pts) for k, w in zip(ks, ws))
+
+    def pack(ks: list[int], ws: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
+        idx, wt = none.copy(), np.zeros(2)
+        idx[: len(ks)] = ks
+        wt[: len(ks)] = ws
+        return idx, wt
+
+    for ka, kb in pairs.tolist():
+        sa, sb = by_a[ka], by_b[kb]
+        ks = candidates(sa.regions)
+        ws = np.zeros(0)
+        if ks:
+            tree = cKDTree(sb.points)
+            d = np.array([_chamfer(apply(motions.matrices[k], sa.points), tree) for k in ks])
+            ws = np.exp(-(d - d.min()) / sigma)
+            ws = ws / ws.sum()
+        moved = moved_by(ks, ws, sa.points)
+        pa, wa, pb, wb = align_pair(sa.points, sa.widths, moved, sb.points, sb.widths, spacing=spacing, tol=2.0 * lw + 2.0)
+        idx, wt = pack(ks, ws)
+        tracks.append(Track(
+            id=f"s{ka}", stroke_a=ka, stroke_b=kb, points_a=pa, points_b=pb, widths_a=wa, widths_b=wb,
+            colour_a=_stroke_colour(dark_a, sa.points), colour_b=_stroke_colour(dark_b, sb.points),
+            motion=idx, weights=wt,
+        ))  # fmt: skip
+    matched_a, matched_b = set(pairs[:, 0].tolist()), set(pairs[:, 1].tolist())
+
+    def front_first(ks: list[int], regions: tuple[int, int], depth) -> tuple[list[int], np.ndarray]:
+        if len(ks) == 2:
+            i, j = (int(motions.areas[k]) for k in ks)
+            rel = depth.relation(i, j)
+            if rel > 0:
+                return ks[:1], np.ones(1)
+            if rel < 0:
+                return ks[1:], np.ones(1)
+            return ks, np.full(2, 0.5)
+        return ks, np.ones(len(ks))
+
+    def resampled(s) -> tuple[np.ndarray, np.ndarray]:
+        n = max(2, int(np.ceil(arc_lengths(s.points)[-1] / spacing)) + 1)
+        pts = resample(s.points, n)
+        cum = arc_lengths(s.points)
+        wid = np.interp(arc_lengths(pts), cum, s.widths) if len(cum) > 1 else np.repeat(s.widths[:1], n)
+        return pts, wid
+
+    for s in fa.strokes:
+        if s.id in matched_a:
+            continue
+        ks, ws = front_first(candidates(s.regions), s.regions, fa.depth)
+        pts, wid = resampled(s)
+        col = _stroke_colour(dark_a, s.points)
+        other = moved_by(ks, ws, pts) if interp == "motion" else pts.copy()
+        idx, wt = pack(ks, ws)
+        tracks.append(Track(f"s{s.id}", s.id, 0, pts, other, wid, wid.copy(), col, col.copy(), idx, wt))
+    for s in fb.strokes:
+        if s.id in matched_b:
+            continue
+        regions_a = tuple(int(b2a[r]) for r in s.regions)
+        ks, ws = front_first(candidates(tuple(r for r in regions_a if r)), regions_a, fa.depth)
+        ks, ws = ks[:1], np.ones(min(1, len(ks)))  # one motion, so the inverse is exact
+        pts, wid = resampled(s)
+        col = _stroke_colour(dark_b, s.points)
+        back = apply(_inverse(motions.matrices[ks[0]]), pts) if (ks and interp == "motion") else pts.copy()
+        idx, wt = pack(ks, ws)
+        tracks.append(Track(f"b{s.id}", 0, s.id, back, pts, wid.copy(), wid, col.copy(), col, idx, wt))
+    return Inbetweening(shape=tuple(int(v) for v in la.labels.shape), tracks=tuple(tracks), motions=motions, interp=interp)
+
+
+def _opacity(kind: str, t: float, unmatched: str) -> float:
+    if kind == "matched":
+        return 1.0
+    u = t if kind == "a_only" else 1.0 - t  # 0 at the stroke's own key
+    if u <= 0.0:
+        return 1.0
+    if u >= 1.0:
+        return 0.0
+    if unmatched == "fade":
+        return 1.0 - u
+    if unmatched == "hold":
+        return 1.0 if u < 0.5 else 0.0
+    return 0.0
+
+
+def interpolate(plan: Inbetweening, t: float, *, unmatched: str = "fade") -> StrokeFrame:
+    """The strokes at time ``t`` in [0, 1] (0 = key A, 1 = key B).
+
+    Parameters
+    ----------
+    plan : Inbetweening
+        From :func:`plan_inbetween`.
+    t : float
+        Time.
+    unmatched : str
+        One of :data:`UNMATCHED`: ``"fade"`` (an unmatched stroke of A fades out as t
+        grows, one of B fades in), ``"hold"`` (A's are kept whole until t = 0.5, B's
+        from t = 0.5 on) or ``"hide"`` (drawn in their own key only).
+
+    Returns
+    -------
+    StrokeFrame
+        Strokes with zero opacity are left out.
+    """
+    if unmatched not in UNMATCHED:
+        raise ValueError(f"unmatched: expected one of {', '.join(UNMATCHED)}, got {unmatched!r}")
+    t = float(t)
+    if not 0.0 <= t <= 1.0:
+        raise ValueError(f"t: expected a time in [0, 1], got {t!r}")
+    mt = plan.motions.at(t) if plan.interp == "motion" and len(plan.motions.areas) else None
+    m1 = plan.motions.matrices
+    ids, pts_out, wid_out, cols, ops = [], [], [], [], []
+    for tr in plan.tracks:
+        op = _opacity(tr.kind, t, unmatched)
+        if op <= 0.0:
+            continue
+        if t == 0.0:
+            x = tr.points_a.copy()
+        elif t == 1.0:
+            x = tr.points_b.copy()
+        elif mt is None or tr.motion[0] < 0:
+            x = (1.0 - t) * tr.points_a + t * tr.points_b
+        else:
+            xa = tr.points_a
+            now = np.zeros_like(xa)
+            end = np.zeros_like(xa)
+            for k, w in zip(tr.motion.tolist(), tr.weights.tolist()):
+                if k >= 0 and w > 0:
+                    now += w * apply(mt[k], xa)
+                    end += w * apply(m1[k], xa)
+            x = now + t * (tr.points_b - end)
+        ids.append(tr.id)
+        pts_out.append(x)
+        wid_out.append((1.0 - t) * tr.widths_a + t * tr.widths_b)
+        cols.append((1.0 - t) * tr.colour_a + t * tr.colour_b)
+        ops.append(op)
+    return StrokeFrame(
+        t=t,
+        shape=plan.shape,
+        ids=tuple(ids),
+        points=tuple(pts_out),
+        widths=tuple(wid_out),
+        colours=np.clip(np.rint(np.array(cols, np.float64).reshape(-1, 3)), 0, 255).astype(np.uint8),
+        opacity=np.array(ops, np.float64),
+    )
