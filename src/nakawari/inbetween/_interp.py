@@ -63,6 +63,9 @@ class Track:
         Indices into :attr:`Inbetweening.motions` of the areas it follows, -1 for none.
     weights : (2,) float64
         Their weights (summing to 1 where any motion is used).
+    source : str
+        ``"correspondence"`` for a pair of the stroke correspondence, ``"proximity"`` for
+        two leftover strokes paired here because A's, moved by its areas, lies on B's.
     """
 
     id: str
@@ -76,6 +79,7 @@ class Track:
     colour_b: np.ndarray
     motion: np.ndarray
     weights: np.ndarray
+    source: str = "correspondence"
 
     @property
     def kind(self) -> str:
@@ -240,27 +244,93 @@ def plan_inbetween(fa, fb, correspondence, *, interp: str = "motion", spacing: f
         wid = np.interp(arc_lengths(pts), cum, s.widths) if len(cum) > 1 else np.repeat(s.widths[:1], n)
         return pts, wid
 
+    left_a = []  # (stroke, resampled points, widths, motions, weights, predicted points in B)
     for s in fa.strokes:
-        if s.id in matched_a:
+        if s.id not in matched_a:
+            ks, ws = front_first(candidates(s.regions), s.regions, fa.depth)
+            pts, wid = resampled(s)
+            left_a.append((s, pts, wid, ks, ws, moved_by(ks, ws, pts)))
+    left_b = []  # (stroke, resampled points, widths, motion, weight)
+    for s in fb.strokes:
+        if s.id not in matched_b:
+            regions_a = tuple(int(b2a[r]) for r in s.regions)
+            ks, ws = front_first(candidates(tuple(r for r in regions_a if r)), regions_a, fa.depth)
+            pts, wid = resampled(s)
+            left_b.append((s, pts, wid, ks[:1], np.ones(min(1, len(ks)))))  # one motion: exact inverse
+    extra = _pair_leftovers([x[5] for x in left_a], [x[1] for x in left_b], tol=2.0 * lw + 2.0, min_len=4.0 * lw)
+    paired_a = {i for i, _ in extra}
+    paired_b = {j for _, j in extra}
+    for i, j in extra:
+        sa, _, _, ks, ws, _ = left_a[i]
+        sb = left_b[j][0]
+        pa, wa, pb, wb = align_pair(
+            sa.points, sa.widths, moved_by(ks, ws, sa.points), sb.points, sb.widths, spacing=spacing, tol=2.0 * lw + 2.0
+        )
+        idx, wt = pack(ks, ws)
+        tracks.append(Track(
+            id=f"s{sa.id}", stroke_a=sa.id, stroke_b=sb.id, points_a=pa, points_b=pb, widths_a=wa, widths_b=wb,
+            colour_a=_stroke_colour(dark_a, sa.points), colour_b=_stroke_colour(dark_b, sb.points),
+            motion=idx, weights=wt, source="proximity",
+        ))  # fmt: skip
+    for i, (s, pts, wid, ks, ws, pred) in enumerate(left_a):
+        if i in paired_a:
             continue
-        ks, ws = front_first(candidates(s.regions), s.regions, fa.depth)
-        pts, wid = resampled(s)
         col = _stroke_colour(dark_a, s.points)
-        other = moved_by(ks, ws, pts) if interp == "motion" else pts.copy()
+        other = pred if interp == "motion" else pts.copy()
         idx, wt = pack(ks, ws)
         tracks.append(Track(f"s{s.id}", s.id, 0, pts, other, wid, wid.copy(), col, col.copy(), idx, wt))
-    for s in fb.strokes:
-        if s.id in matched_b:
+    for j, (s, pts, wid, ks, ws) in enumerate(left_b):
+        if j in paired_b:
             continue
-        regions_a = tuple(int(b2a[r]) for r in s.regions)
-        ks, ws = front_first(candidates(tuple(r for r in regions_a if r)), regions_a, fa.depth)
-        ks, ws = ks[:1], np.ones(min(1, len(ks)))  # one motion, so the inverse is exact
-        pts, wid = resampled(s)
         col = _stroke_colour(dark_b, s.points)
         back = apply(_inverse(motions.matrices[ks[0]]), pts) if (ks and interp == "motion") else pts.copy()
         idx, wt = pack(ks, ws)
         tracks.append(Track(f"b{s.id}", 0, s.id, back, pts, wid.copy(), wid, col.copy(), col, idx, wt))
+    tracks.sort(key=lambda tr: (tr.stroke_a == 0, tr.stroke_a or tr.stroke_b))
     return Inbetweening(shape=tuple(int(v) for v in la.labels.shape), tracks=tuple(tracks), motions=motions, interp=interp)
+
+
+def _pair_leftovers(pred_a: list[np.ndarray], pts_b: list[np.ndarray], *, tol: float, min_len: float) -> list[tuple[int, int]]:
+    """Pair unmatched strokes of A (moved into B) with unmatched strokes of B that they lie on.
+
+    The overlap of (i, j) is the larger of the share of i's vertices whose nearest leftover
+    vertex of B within ``tol`` belongs to j, and the same from j's side; pairs overlapping by
+    at least half (and ``min_len`` px) are taken greedily, best first, each stroke once.
+    """
+    if not pred_a or not pts_b:
+        return []
+    owner_b = np.concatenate([np.full(len(p), k) for k, p in enumerate(pts_b)])
+    owner_a = np.concatenate([np.full(len(p), k) for k, p in enumerate(pred_a)])
+    tree_b = cKDTree(np.vstack(pts_b))
+    tree_a = cKDTree(np.vstack(pred_a))
+    hits: dict[tuple[int, int], list[float]] = {}
+    for pts, owner_self, tree, owner_other, side in (
+        (np.vstack(pred_a), owner_a, tree_b, owner_b, 0),
+        (np.vstack(pts_b), owner_b, tree_a, owner_a, 1),
+    ):
+        d, j = tree.query(pts, k=1, distance_upper_bound=tol)
+        ok = np.isfinite(d)
+        counts: dict[tuple[int, int], int] = {}
+        for a, b in zip(owner_self[ok].tolist(), owner_other[j[ok]].tolist()):
+            counts[(a, b)] = counts.get((a, b), 0) + 1
+        sizes = np.bincount(owner_self)
+        for (a, b), n in counts.items():
+            key = (a, b) if side == 0 else (b, a)
+            hits.setdefault(key, [0.0, 0.0])[side] = n / sizes[a]
+    spacing = np.array([np.hypot(*np.diff(p, axis=0).T).mean() if len(p) > 1 else 0.0 for p in pred_a])
+    scored = []
+    for (i, j), (fa_, fb_) in hits.items():
+        share = max(fa_, fb_)
+        if share >= 0.5 and fa_ * len(pred_a[i]) * spacing[i] >= min_len:
+            scored.append((-share, i, j))
+    scored.sort()
+    used_a, used_b, out = set(), set(), []
+    for _, i, j in scored:
+        if i not in used_a and j not in used_b:
+            used_a.add(i)
+            used_b.add(j)
+            out.append((i, j))
+    return sorted(out)
 
 
 def _opacity(kind: str, t: float, unmatched: str) -> float:
