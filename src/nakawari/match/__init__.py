@@ -9,6 +9,7 @@ from __future__ import annotations
 from ..depth import DepthOrder
 from ..label import Labeling
 from ._features import FrameFeatures, PairFeatures, frame_features, pair_features
+from ._global import MotionFeatures, MotionParams, motion_match
 from ._greedy import GreedyParams, greedy_match
 from ._types import Constraints, Matching
 
@@ -20,18 +21,21 @@ __all__ = sorted(
         "FrameFeatures",
         "GreedyParams",
         "Matching",
+        "MotionFeatures",
+        "MotionParams",
         "PairFeatures",
         "frame_features",
         "greedy_match",
         "match",
+        "motion_match",
         "pair_features",
     ]
 )
 
-#: Matching methods: the paper's three variants.
-METHODS = ("s", "sc", "scd")
+#: Matching methods: the paper's three variants, then nakawari's own.
+METHODS = ("s", "sc", "scd", "motion")
 #: The method used when none is named.
-DEFAULT_METHOD = "scd"
+DEFAULT_METHOD = "motion"
 
 
 def match(
@@ -68,4 +72,6 @@ def match(
         return greedy_match(
             la, lb, features, mode=method, depth_a=depth_a, depth_b=depth_b, constraints=constraints
         )
+    if method == "motion":
+        return motion_match(la, lb, features.motion, constraints=constraints)
     raise ValueError(f"method: expected one of {', '.join(METHODS)}, got {method!r}")

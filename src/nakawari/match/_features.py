@@ -16,6 +16,7 @@ import numpy as np
 
 from .. import _cv
 from ..label import Labeling
+from ._global import MotionFeatures, motion_features
 
 __all__ = ["FrameFeatures", "PairFeatures", "frame_features", "pair_features"]
 
@@ -45,11 +46,14 @@ class PairFeatures:
         Area ratio min/max in (0, 1] (the paper's S).
     point_pairs : (M, 4) float64
         The good keypoint matches as (row_a, col_a, row_b, col_b), for motion estimates.
+    motion : MotionFeatures
+        The precomputed cost terms of the ``motion`` matcher.
     """
 
     matches: np.ndarray
     ratio: np.ndarray
     point_pairs: np.ndarray
+    motion: MotionFeatures
 
 
 def frame_features(gray: np.ndarray, labeling: Labeling) -> FrameFeatures:
@@ -94,7 +98,12 @@ def pair_features(
     area_a = la.areas.astype(np.float64)[:, None]
     area_b = lb.areas.astype(np.float64)[None, :]
     ratio = np.minimum(area_a, area_b) / np.maximum(area_a, area_b)
-    return PairFeatures(matches=counts, ratio=ratio, point_pairs=pairs)
+    return PairFeatures(
+        matches=counts,
+        ratio=ratio,
+        point_pairs=pairs,
+        motion=motion_features(la, lb, matches=counts, point_pairs=pairs),
+    )
 
 
 def _owner_lists(owners: np.ndarray, n: int) -> list[list[int]]:
