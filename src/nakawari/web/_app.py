@@ -142,6 +142,9 @@ def create_app(
             raise HTTPException(404, "not found")
         return Response(static[name], media_type=_STATIC[name], headers=_NO_STORE)
 
+    async def favicon(request: Request) -> Response:
+        return Response(status_code=204)
+
     async def meta(request: Request) -> Response:
         data = await run_in_threadpool(cached, "meta", lambda: json.dumps(session.meta()).encode())
         return Response(data, media_type="application/json", headers=_NO_STORE)
@@ -208,6 +211,7 @@ def create_app(
     routes = [
         Route("/", index),
         Route("/static/{name}", static_file),
+        Route("/favicon.ico", favicon),
         Route("/api/meta", meta),
         Route("/api/state", state),
         Route("/api/version", version),
