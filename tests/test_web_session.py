@@ -58,6 +58,22 @@ def test_pair_forces_the_pair_and_forbids_the_old_ones(frames):
     assert [(p["a"], p["b"], p["confidence"], p["low"]) for p in user] == [(a0, b1, 1.0, False)]
 
 
+def test_re_pairing_after_a_mistaken_click_frees_the_pairs_it_forbade(frames):
+    s = make(frames)
+    auto = a2b(s.state())
+    (a0, b0), (a1, b1) = two_pairs(s.state())
+    s.pair(a0, b1)  # a mistake: b1 belongs to a1
+    assert [a1, b1] in s.state()["corrections"]["forbidden"]
+    st = s.pair(a0, b0)  # the fix
+    assert st["corrections"]["forced"] == [[a0, b0]]
+    assert [a1, b1] not in st["corrections"]["forbidden"]
+    assert st["n_corrections"] == 1 and a2b(st) == {**auto, a0: b0}
+    s.pair(a0, b1)
+    st = s.no_match("a", a0)  # "no match" drops the forced pair and what it forbade too
+    assert st["corrections"]["forced"] == [] and [a1, b1] not in st["corrections"]["forbidden"]
+    assert a2b(st)[a1] == b1
+
+
 def test_undo_redo_and_a_new_edit_dropping_the_redo(frames):
     s = make(frames)
     auto = s.state()

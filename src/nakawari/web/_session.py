@@ -84,16 +84,18 @@ def _hex(rgb: np.ndarray) -> str:
 
 
 def _label(action: dict[str, Any]) -> str:
-    op = action["op"]
+    op, g = action.get("op"), lambda k: action.get(k, "?")
     if op == "pair":
-        return f"pair A {action['a']} with B {action['b']}"
+        return f"pair A {g('a')} with B {g('b')}"
     if op == "unpair":
-        return f"unpair A {action['a']} and B {action['b']}"
+        return f"unpair A {g('a')} and B {g('b')}"
     if op == "no_match":
-        return f"no match for {action['side'].upper()} {action['id']}"
+        return f"no match for {str(g('side')).upper()} {g('id')}"
     if op == "clear":
-        return f"back to automatic: {action['side'].upper()} {action['id']}"
-    return "reset to automatic"
+        return f"back to automatic: {str(g('side')).upper()} {g('id')}"
+    if op == "reset":
+        return "reset to automatic"
+    return f"edit {op!r}"
 
 
 class Session:
@@ -344,21 +346,43 @@ class Session:
 
         return self._mutate(expected, change)
 
+    def _implied(self, dropped: list[tuple[int, int]]) -> set[tuple[int, int]]:
+        """The forbidden pairs that the edits which forced ``dropped`` added as a side effect.
+
+        When a forced pair is replaced or removed, they go with it: a mistaken click
+        must not leave the right pairs of the neighbouring areas forbidden.
+        """
+        out: set[tuple[int, int]] = set()
+        for p in dropped:
+            for e in reversed(self.history[: self.position]):
+                if e.action.get("op") == "pair" and (e.action.get("a"), e.action.get("b")) == p:
+                    forbade = e.action.get("forbade", [])
+                    out.update(tuple(q) for q in forbade if isinstance(q, list) and len(q) == 2)
+                    break
+        return out
+
     def pair(self, a: int, b: int, *, expected: int | None = None) -> dict[str, Any]:
-        """Force (a, b), forbid the pairs ``a`` and ``b`` are in now, clear their marks."""
+        """Force (a, b), forbid the pairs ``a`` and ``b`` are in now, clear their marks.
+
+        Forced pairs that name ``a`` or ``b`` are replaced, and the pairs their own edits
+        forbade are allowed again.
+        """
         a, b = self._check_id("a", a, "a"), self._check_id("b", b, "b")
         with self._lock:
             c = self.constraints
+            dropped = [p for p in c.forced if (p[0] == a or p[1] == b) and p != (a, b)]
+            implied = self._implied(dropped)
             old = [(x, y) for x, y in self._result.matching.pairs.tolist() if (x == a) != (y == b)]
-            forbidden = [p for p in c.forbidden if p != (a, b)]
-            forbidden += [p for p in old if p not in forbidden]
+            forbidden = [p for p in c.forbidden if p != (a, b) and p not in implied]
+            forbade = [p for p in old if p not in forbidden]
             new = Constraints(
                 forced=tuple(p for p in c.forced if p[0] != a and p[1] != b) + ((a, b),),
-                forbidden=tuple(forbidden),
+                forbidden=tuple(forbidden + forbade),
                 unmatched_a=tuple(k for k in c.unmatched_a if k != a),
                 unmatched_b=tuple(k for k in c.unmatched_b if k != b),
             )
-            return self._edit({"op": "pair", "a": a, "b": b}, new, expected)
+            action = {"op": "pair", "a": a, "b": b, "forbade": [list(p) for p in forbade]}
+            return self._edit(action, new, expected)
 
     def unpair(self, a: int, b: int, *, expected: int | None = None) -> dict[str, Any]:
         """Forbid the current pair (a, b); the matcher finds other partners if it can."""
@@ -382,9 +406,10 @@ class Session:
         with self._lock:
             c = self.constraints
             col = 0 if side == "a" else 1
+            implied = self._implied([p for p in c.forced if p[col] == k])
             new = Constraints(
                 forced=tuple(p for p in c.forced if p[col] != k),
-                forbidden=c.forbidden,
+                forbidden=tuple(p for p in c.forbidden if p not in implied),
                 unmatched_a=c.unmatched_a + ((k,) if side == "a" and k not in c.unmatched_a else ()),
                 unmatched_b=c.unmatched_b + ((k,) if side == "b" and k not in c.unmatched_b else ()),
             )
@@ -397,9 +422,10 @@ class Session:
         with self._lock:
             c = self.constraints
             col = 0 if side == "a" else 1
+            implied = self._implied([p for p in c.forced if p[col] == k])
             new = Constraints(
                 forced=tuple(p for p in c.forced if p[col] != k),
-                forbidden=tuple(p for p in c.forbidden if p[col] != k),
+                forbidden=tuple(p for p in c.forbidden if p[col] != k and p not in implied),
                 unmatched_a=tuple(x for x in c.unmatched_a if side != "a" or x != k),
                 unmatched_b=tuple(x for x in c.unmatched_b if side != "b" or x != k),
             )

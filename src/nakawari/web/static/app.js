@@ -75,8 +75,14 @@
     const canvas = $(`canvas-${side}`);
     canvas.width = w; canvas.height = h;
     const ctx = canvas.getContext("2d", { willReadFrequently: true });
+    // Badges, rings and labels go on an overlay canvas (finer pixels, same transform), so
+    // the main canvas holds exactly the tinted frame.
+    const over = $(`overlay-${side}`), k = Math.max(1, Math.min(3, Math.floor(2400 / Math.max(w, h))));
+    over.width = w * k; over.height = h * k;
+    over.style.width = `${w}px`; over.style.height = `${h}px`;
+    const octx2 = over.getContext("2d");
     return {
-      side, w, h, canvas, ctx, off,
+      side, w, h, canvas, ctx, off, over, octx: octx2, k,
       labels: new Uint16Array(buf), base: octx.getImageData(0, 0, w, h).data,
       out: ctx.createImageData(w, h), lut: null,
       regions: S.meta.regions[side], strokes: S.meta.strokes[side],
@@ -151,12 +157,19 @@
       }
     }
     F.ctx.putImageData(F.out, 0, 0);
-    const r = Math.max(5, Math.min(F.w, F.h) / 60);
+    const ctx = overlay(F), r = Math.max(5, Math.min(F.w, F.h) / 60);
     for (const reg of F.regions) {   // low-confidence badges
       const pair = F.side === "a" ? S.T.pairOfA[reg.id] : S.T.pairOfB[reg.id];
-      if (pair && pair.low && !reg.is_background) badge(F.ctx, reg.centroid, r, "#e67e22", "?");
+      if (pair && pair.low && !reg.is_background) badge(ctx, reg.centroid, r, "#e67e22", "?");
     }
-    for (const id of hl[F.side]) ring(F, id, r);
+    for (const id of hl[F.side]) ring(F, ctx, id, r);
+  }
+  function overlay(F) {
+    const ctx = F.octx;
+    ctx.setTransform(1, 0, 0, 1, 0, 0);
+    ctx.clearRect(0, 0, F.over.width, F.over.height);
+    ctx.setTransform(F.k, 0, 0, F.k, 0, 0);
+    return ctx;
   }
   function badge(ctx, [row, col], r, fill, text) {
     ctx.beginPath(); ctx.arc(col, row, r, 0, 2 * Math.PI);
@@ -164,9 +177,8 @@
     ctx.fillStyle = "#fff"; ctx.font = `bold ${Math.round(r * 1.4)}px sans-serif`;
     ctx.textAlign = "center"; ctx.textBaseline = "middle"; ctx.fillText(text, col, row + r * 0.05);
   }
-  function ring(F, id, r) {
+  function ring(F, ctx, id, r) {
     const reg = F.regions[id - 1];
-    const ctx = F.ctx;
     ctx.beginPath(); ctx.arc(reg.centroid[1], reg.centroid[0], r * 1.6, 0, 2 * Math.PI);
     ctx.lineWidth = Math.max(2, r / 2.5); ctx.strokeStyle = "#7a4dff"; ctx.stroke();
     ctx.fillStyle = "#7a4dff"; ctx.font = `bold ${Math.round(r * 1.5)}px sans-serif`;
@@ -194,8 +206,8 @@
       for (let i = 1; i < pts.length; i++) ctx.lineTo(pts[i][1], pts[i][0]);
       ctx.strokeStyle = colour; ctx.lineWidth = width; ctx.stroke();
     }
-    const r = Math.max(5, Math.min(F.w, F.h) / 60);
-    for (const id of hl[F.side]) ring(F, id, r);
+    const octx = overlay(F), r = Math.max(5, Math.min(F.w, F.h) / 60);
+    for (const id of hl[F.side]) ring(F, octx, id, r);
   }
   function paint() {
     const hl = highlighted();
@@ -315,9 +327,9 @@
     return 0;
   }
   function applyView(side) {
-    const v = S.view[side], c = S.F[side].canvas;
-    c.style.transform = `translate(${v.tx}px, ${v.ty}px) scale(${v.s})`;
-    c.style.imageRendering = v.s >= 2 ? "pixelated" : "auto";
+    const v = S.view[side], F = S.F[side];
+    for (const c of [F.canvas, F.over]) c.style.transform = `translate(${v.tx}px, ${v.ty}px) scale(${v.s})`;
+    F.canvas.style.imageRendering = v.s >= 2 ? "pixelated" : "auto";
   }
   function setView(side, v) {
     const targets = $("link").checked ? SIDES : [side];
