@@ -24,7 +24,7 @@ the middle, or hides; one of B is moved back from B by the inverse motion and fa
 
 from __future__ import annotations
 
-from dataclasses import dataclass
+from dataclasses import dataclass, replace
 
 import cv2
 import numpy as np
@@ -137,6 +137,19 @@ def _darkest(image: np.ndarray) -> np.ndarray:
     return cv2.erode(np.ascontiguousarray(image), np.ones((3, 3), np.uint8))
 
 
+def _smooth_widths(widths: np.ndarray) -> np.ndarray:
+    """Running median (9 vertices) clipped to [0.6, 1.4] x the stroke's median: the traced
+    widths swell where lines meet (the distance transform grows at junctions)."""
+    w = np.asarray(widths, np.float64)
+    if len(w) == 0:
+        return w
+    med = float(np.median(w))
+    if len(w) >= 3:
+        pad = np.pad(w, 4, mode="edge")
+        w = np.median(np.lib.stride_tricks.sliding_window_view(pad, 9), axis=1)
+    return np.clip(w, 0.6 * med, 1.4 * med)
+
+
 def _chamfer(moved: np.ndarray, tree: cKDTree) -> float:
     return float(tree.query(moved, k=1)[0].mean())
 
@@ -182,8 +195,10 @@ def plan_inbetween(fa, fb, correspondence, *, interp: str = "motion", spacing: f
         adjacency_a=la.adjacency, background_a=la.background, tol=lw,
     )  # fmt: skip
     dark_a, dark_b = _darkest(fa.image), _darkest(fb.image)
-    by_a = {s.id: s for s in fa.strokes}
-    by_b = {s.id: s for s in fb.strokes}
+    strokes_a = tuple(replace(s, widths=_smooth_widths(s.widths)) for s in fa.strokes)
+    strokes_b = tuple(replace(s, widths=_smooth_widths(s.widths)) for s in fb.strokes)
+    by_a = {s.id: s for s in strokes_a}
+    by_b = {s.id: s for s in strokes_b}
     sigma = max(0.5 * lw, 0.75)
     none = np.array([-1, -1], np.int64)
     tracks: list[Track] = []
@@ -245,13 +260,13 @@ def plan_inbetween(fa, fb, correspondence, *, interp: str = "motion", spacing: f
         return pts, wid
 
     left_a = []  # (stroke, resampled points, widths, motions, weights, predicted points in B)
-    for s in fa.strokes:
+    for s in strokes_a:
         if s.id not in matched_a:
             ks, ws = front_first(candidates(s.regions), s.regions, fa.depth)
             pts, wid = resampled(s)
             left_a.append((s, pts, wid, ks, ws, moved_by(ks, ws, pts)))
     left_b = []  # (stroke, resampled points, widths, motion, weight)
-    for s in fb.strokes:
+    for s in strokes_b:
         if s.id not in matched_b:
             regions_a = tuple(int(b2a[r]) for r in s.regions)
             ks, ws = front_first(candidates(tuple(r for r in regions_a if r)), regions_a, fa.depth)

@@ -34,7 +34,8 @@ from scipy.spatial import cKDTree
 __all__ = ["AreaMotions", "apply", "estimate_motions", "fit_similarity", "interpolate_similarity"]
 
 _FAR = 1.0e5  # coordinate separation between stroke pairs in the constrained NN search
-_STARTS = 4  # ICP runs from the best initial rotations
+_STARTS = 3  # ICP runs from the best initial rotations
+_MAX_POINTS = 150  # vertices of A used per area (B keeps all, as the target)
 
 
 def apply(m: np.ndarray, points: np.ndarray) -> np.ndarray:
@@ -211,7 +212,7 @@ def _icp(p: np.ndarray, q: np.ndarray, m: np.ndarray, dist, sigma: float, tol: f
         moved = float(np.abs(apply(new, p) - apply(m, p)).max())
         m = new
         sigma = max(tol, 0.7 * sigma)
-        if moved < 0.01 and sigma <= tol:
+        if moved < 0.05 and sigma <= tol:
             break
     d, _ = dist(m)
     return m, float(np.minimum(d, cap).mean())
@@ -275,6 +276,8 @@ def estimate_motions(
             if not pa or not pb:
                 continue
             pairs = [(np.vstack(pa), np.vstack(pb))]
+        thin = max(1, sum(len(x) for x, _ in pairs) // _MAX_POINTS)
+        pairs = [(x[::thin], y) for x, y in pairs]
         p = np.vstack([x for x, _ in pairs])
         q = np.vstack([y for _, y in pairs])
         if len(p) < 3 or len(q) < 3:

@@ -1,35 +1,57 @@
 """Raster rendering of a :class:`StrokeFrame`: anti-aliased lines with per-vertex widths.
 
-Strokes with the same colour and opacity are drawn together into one coverage mask with
-OpenCV's anti-aliased polylines (sub-pixel vertices, 1/16 px); a stroke whose width
-changes is cut into runs of equal rounded width. Each mask is then laid over the frame
-with its colour and opacity. Deterministic: the same frame gives the same bytes.
+Strokes with the same colour and opacity are drawn together into one coverage mask: each
+segment is a capsule whose width is interpolated between its two vertices, anti-aliased
+from the exact distance of each pixel centre to the segment (vectorised over all segments;
+OpenCV's thick lines only come in odd pixel widths). Overlaps take the maximum coverage, so
+junctions do not darken. Each mask is then laid over the frame with its colour and
+opacity. Deterministic: the same frame gives the same bytes.
 """
 
 from __future__ import annotations
 
-import cv2
 import numpy as np
 
 from ._interp import StrokeFrame
 
 __all__ = ["render_frame"]
 
-_SHIFT = 4  # cv2 fixed-point bits for sub-pixel vertices
+def _coverage(mask: np.ndarray, segments: list[tuple[np.ndarray, np.ndarray]]) -> None:
+    """Anti-aliased capsules: ``mask = max(mask, coverage)`` for every segment of every stroke.
 
-
-def _draw(mask: np.ndarray, points: np.ndarray, widths: np.ndarray) -> None:
-    xy = np.rint(points[:, ::-1] * (1 << _SHIFT)).astype(np.int32)  # (x, y) for cv2
-    if len(xy) == 1:
-        xy = np.vstack([xy, xy])
-        widths = np.repeat(widths[:1], 2)
-    seg = np.maximum(1, np.rint(0.5 * (widths[:-1] + widths[1:]))).astype(int)
-    cuts = np.flatnonzero(np.diff(seg)) + 1
-    starts = np.concatenate([[0], cuts])
-    ends = np.concatenate([cuts, [len(seg)]])
-    for s, e in zip(starts.tolist(), ends.tolist()):
-        run = xy[s : e + 1].reshape(-1, 1, 2)
-        cv2.polylines(mask, [run], False, 255, thickness=int(seg[s]), lineType=cv2.LINE_AA, shift=_SHIFT)
+    A pixel's coverage by a segment is ``clip(r + 0.5 - d, 0, 1)``, ``d`` the distance from
+    the pixel centre to the segment and ``r`` half the width interpolated along it (lines
+    thinner than 1 px are drawn 1 px wide at that fraction of the ink).
+    """
+    if not segments:
+        return
+    pts = np.vstack([p[:-1] for p, _ in segments if len(p) > 1] + [p for p, _ in segments if len(p) == 1])
+    nxt = np.vstack([p[1:] for p, _ in segments if len(p) > 1] + [p for p, _ in segments if len(p) == 1])
+    w0 = np.concatenate([w[:-1] for p, w in segments if len(p) > 1] + [w for p, w in segments if len(p) == 1])
+    w1 = np.concatenate([w[1:] for p, w in segments if len(p) > 1] + [w for p, w in segments if len(p) == 1])
+    h, wd = mask.shape
+    half = np.maximum(np.maximum(w0, w1), 1.0) / 2.0
+    seg_len = np.hypot(*(nxt - pts).T)
+    # windows of a few fixed sizes, so the work stays vectorised
+    reach = np.ceil(seg_len / 2.0 + half + 1.0).astype(int)
+    for rad in np.unique(reach).tolist():
+        sel = np.flatnonzero(reach == rad)
+        a, b = pts[sel], nxt[sel]
+        mid = np.rint((a + b) / 2.0).astype(np.int64)
+        off = np.arange(-rad, rad + 1)
+        orr, occ = np.meshgrid(off, off, indexing="ij")
+        rr = mid[:, :1] + orr.ravel()[None, :]
+        cc = mid[:, 1:] + occ.ravel()[None, :]
+        ab = b - a
+        den = np.maximum((ab * ab).sum(1), 1e-12)[:, None]
+        u = np.clip(((rr - a[:, :1]) * ab[:, :1] + (cc - a[:, 1:]) * ab[:, 1:]) / den, 0.0, 1.0)
+        dr = rr - (a[:, :1] + u * ab[:, :1])
+        dc = cc - (a[:, 1:] + u * ab[:, 1:])
+        dist = np.sqrt(dr * dr + dc * dc)
+        width = w0[sel][:, None] + u * (w1[sel] - w0[sel])[:, None]
+        cov = np.clip(np.maximum(width, 1.0) / 2.0 + 0.5 - dist, 0.0, 1.0) * np.minimum(width, 1.0)
+        ok = (cov > 0) & (rr >= 0) & (rr < h) & (cc >= 0) & (cc < wd)
+        np.maximum.at(mask.ravel(), (rr[ok] * wd + cc[ok]), cov[ok].astype(mask.dtype))
 
 
 def render_frame(frame: StrokeFrame, *, background: tuple[int, int, int] = (255, 255, 255)) -> np.ndarray:
@@ -56,32 +78,30 @@ def render_frame(frame: StrokeFrame, *, background: tuple[int, int, int] = (255,
     (0, 255)
     """
     h, w = frame.shape
-    out = np.empty((h, w, 3), np.float32)
-    out[:] = np.asarray(background, np.float32)
+    out = np.empty((h, w, 3), np.uint8)
+    out[:] = np.asarray(background, np.uint8)
     groups: dict[tuple[int, int, int, float], list[int]] = {}
     for k in range(len(frame.ids)):
-        key = (*(int(v) for v in frame.colours[k]), round(float(frame.opacity[k]), 4))
-        groups.setdefault(key, []).append(k)
-    mask = np.zeros((h, w), np.uint8)
+        if len(frame.points[k]):
+            key = (*(int(v) for v in frame.colours[k]), round(float(frame.opacity[k]), 4))
+            groups.setdefault(key, []).append(k)
     for key in sorted(groups):
         ks = groups[key]
-        mask[:] = 0
-        lo = np.array([h, w])
-        hi = np.array([0, 0])
-        for k in ks:
-            p = frame.points[k]
-            if len(p) == 0:
-                continue
-            _draw(mask, p, frame.widths[k])
-            pad = float(np.max(frame.widths[k])) + 2
-            lo = np.minimum(lo, np.floor(p.min(0) - pad).astype(int))
-            hi = np.maximum(hi, np.ceil(p.max(0) + pad).astype(int) + 1)
-        r0, c0 = max(0, int(lo[0])), max(0, int(lo[1]))
-        r1, c1 = min(h, int(hi[0])), min(w, int(hi[1]))
+        pts = np.vstack([frame.points[k] for k in ks])
+        pad = float(max(np.max(frame.widths[k]) for k in ks)) / 2.0 + 2.0
+        r0, c0 = (max(0, int(v)) for v in np.floor(pts.min(0) - pad))
+        r1 = min(h, int(np.ceil(pts[:, 0].max() + pad)) + 1)
+        c1 = min(w, int(np.ceil(pts[:, 1].max() + pad)) + 1)
         if r0 >= r1 or c0 >= c1:
             continue
-        a = mask[r0:r1, c0:c1].astype(np.float32) * np.float32(key[3] / 255.0)
-        colour = np.array(key[:3], np.float32)
-        sub = out[r0:r1, c0:c1]
-        sub += a[:, :, None] * (colour - sub)
-    return np.clip(np.rint(out), 0, 255).astype(np.uint8)
+        mask = np.zeros((r1 - r0, c1 - c0), np.float32)
+        origin = np.array([r0, c0], np.float64)
+        _coverage(mask, [(frame.points[k] - origin, np.asarray(frame.widths[k], np.float64)) for k in ks])
+        rr, cc = np.nonzero(mask)
+        a = (mask[rr, cc] * np.float32(key[3]))[:, None]
+        rr += r0
+        cc += c0
+        sub = out[rr, cc].astype(np.float32)
+        sub += a * (np.array(key[:3], np.float32) - sub)
+        out[rr, cc] = np.clip(np.rint(sub), 0, 255).astype(np.uint8)
+    return out
