@@ -9,7 +9,7 @@ from __future__ import annotations
 import cv2
 import numpy as np
 
-__all__ = ["akaze_detect", "distance_to_zero", "nearest_core", "nearest_label", "skeleton"]
+__all__ = ["akaze_detect", "crossing_number", "distance_to_zero", "nearest_core", "nearest_label", "skeleton"]
 
 
 def _akaze_factory():  # pragma: no cover - depends on the installed OpenCV
@@ -46,6 +46,18 @@ def akaze_detect(gray: np.ndarray, *, threshold: float = 0.001) -> tuple[np.ndar
 def skeleton(mask: np.ndarray) -> np.ndarray:
     """One-pixel-wide skeleton (Zhang-Suen thinning) of a boolean mask, as bool."""
     return cv2.ximgproc.thinning(mask.astype(np.uint8) * 255) > 0
+
+
+def crossing_number(sk: np.ndarray) -> np.ndarray:
+    """Number of runs of skeleton pixels in the ring of 8 neighbours of each pixel (int8).
+
+    1 marks a line end, 2 a pixel inside a line, 3 or more a junction.
+    """
+    p = np.pad(sk, 1).astype(np.int8)
+    h, w = sk.shape
+    ring = [(0, 0), (0, 1), (0, 2), (1, 2), (2, 2), (2, 1), (2, 0), (1, 0)]
+    nbs = [p[dr : dr + h, dc : dc + w] for dr, dc in ring]
+    return sum(((nbs[k] == 0) & (nbs[(k + 1) % 8] == 1)).astype(np.int8) for k in range(8))
 
 
 def distance_to_zero(mask: np.ndarray) -> np.ndarray:

@@ -61,7 +61,7 @@ class DepthOrder:
         return table
 
 
-def find_junctions(line: np.ndarray) -> np.ndarray:
+def find_junctions(line: np.ndarray, *, skeleton: np.ndarray | None = None) -> np.ndarray:
     """Centres (row, col) of the junctions of a boolean line mask, as (J, 2) float64.
 
     >>> m = np.zeros((21, 21), bool); m[10, :] = True; m[:10, 10] = True  # a T
@@ -70,12 +70,8 @@ def find_junctions(line: np.ndarray) -> np.ndarray:
     """
     if not line.any():
         return np.zeros((0, 2))
-    sk = np.pad(_cv.skeleton(line), 1).astype(np.int8)
-    h, w = line.shape
-    ring = [(0, 0), (0, 1), (0, 2), (1, 2), (2, 2), (2, 1), (2, 0), (1, 0)]
-    nbs = [sk[dr : dr + h, dc : dc + w] for dr, dc in ring]
-    runs = sum(((nbs[k] == 0) & (nbs[(k + 1) % 8] == 1)).astype(np.int8) for k in range(8))
-    junction = (sk[1:-1, 1:-1] == 1) & (runs >= 3)
+    sk = _cv.skeleton(line) if skeleton is None else skeleton
+    junction = sk & (_cv.crossing_number(sk) >= 3)
     if not junction.any():
         return np.zeros((0, 2))
     grown = cv2.dilate(junction.astype(np.uint8), np.ones((3, 3), np.uint8))
@@ -119,7 +115,7 @@ def estimate_depth(labeling: Labeling) -> DepthOrder:
     (1, 1, -1)
     """
     line = labeling.labels == 0
-    junctions = find_junctions(line)
+    junctions = find_junctions(line, skeleton=labeling.skeleton)
     radius = max(junction_radius(labeling), 2.0 * labeling.line_width + 1.0)
     net: dict[tuple[int, int], float] = {}
     total: dict[tuple[int, int], float] = {}

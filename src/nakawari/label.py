@@ -124,6 +124,8 @@ class Labeling:
         ``length`` pixel edges in ``filled``.
     background : int
         Id of the background area (touches the greatest share of the image border).
+    skeleton : (H, W) bool
+        One-pixel skeleton of the line mask (shared by depth and strokes).
     """
 
     labels: np.ndarray
@@ -132,6 +134,7 @@ class Labeling:
     regions: tuple[Region, ...]
     adjacency: np.ndarray
     background: int
+    skeleton: np.ndarray
     params: LabelParams = field(default_factory=LabelParams)
 
     @property
@@ -202,11 +205,14 @@ def line_mask(image: np.ndarray, params: LabelParams) -> tuple[np.ndarray, float
     if k > 1:
         gray = cv2.medianBlur(gray, k)
     line = gray < params.threshold
-    width = estimate_line_width(line) if params.median != "auto" or k > 1 else width
+    if params.median != "auto":
+        width = estimate_line_width(line)
     return line, width
 
 
-def close_gaps(line: np.ndarray, *, max_gap: float) -> np.ndarray:
+def close_gaps(
+    line: np.ndarray, *, max_gap: float, skeleton: np.ndarray | None = None
+) -> np.ndarray:
     """Label the areas between lines so that gaps up to ``max_gap`` px do not leak.
 
     This is trapped-ball filling, done with distance transforms instead of a ball that is
@@ -233,6 +239,8 @@ def close_gaps(line: np.ndarray, *, max_gap: float) -> np.ndarray:
         Line pixels.
     max_gap : float
         Widest gap in a line that is closed, in px (the ball's diameter).
+    skeleton : (H, W) bool, optional
+        The skeleton of ``line`` if already computed.
 
     Returns
     -------
@@ -250,11 +258,33 @@ def close_gaps(line: np.ndarray, *, max_gap: float) -> np.ndarray:
     >>> int(lab.max()), int(lab[20, 20] != lab[1, 1])
     (2, 1)
     """
-    out = np.zeros(line.shape, np.int32)
-    radii: list[float] = [np.inf]  # radius at which each fragment was made; 0 = line
+    # An area that no line end touches cannot have leaked through a gap: it is kept
+    # whole, so narrow necks of closed areas are not cut. Only areas open to a line end
+    # are filled with balls, inside the bounding box of those areas.
+    _, plain = cv2.connectedComponents((~line).astype(np.uint8), connectivity=4, ltype=cv2.CV_32S)
+    skeleton = _cv.skeleton(line) if skeleton is None else skeleton
+    near_end = cv2.dilate(_line_ends(skeleton).astype(np.uint8), np.ones((5, 5), np.uint8)) > 0
+    open_ids = np.unique(plain[near_end & (plain > 0)])
+    is_open = np.isin(plain, open_ids) & (plain > 0)
+    merged = np.where(plain > 0, plain, 0).astype(np.int64)
+    if is_open.any():
+        rows, cols = np.nonzero(is_open)
+        box = (slice(rows.min(), rows.max() + 1), slice(cols.min(), cols.max() + 1))
+        balls = _trapped_ball(~is_open[box], max_gap)
+        offset = int(plain.max()) + 1
+        region = merged[box]
+        inside = is_open[box]
+        region[inside] = balls[inside] + offset
+    return _consecutive(merged)
+
+
+def _trapped_ball(walls: np.ndarray, max_gap: float) -> np.ndarray:
+    """Steps 1-4 of :func:`close_gaps` on the free (non-wall) pixels."""
+    out = np.zeros(walls.shape, np.int32)
+    radii: list[float] = [np.inf]  # radius at which each fragment was made; 0 = wall
     r = max(0, int(max_gap // 2))
     while True:
-        free = (~line) & (out == 0)
+        free = (~walls) & (out == 0)
         if not free.any():
             break
         core = _cv.distance_to_zero(free) > r if r >= 1 else free
@@ -272,28 +302,12 @@ def close_gaps(line: np.ndarray, *, max_gap: float) -> np.ndarray:
         if r < 1:
             break
         r //= 2
-    balls = _merge_fragments(out, np.array(radii), 0.05)
-    # An area that no line end touches cannot have leaked through a gap: keep it whole,
-    # so narrow necks of closed areas are not cut. Only areas open to a line end take
-    # the trapped-ball fragments.
-    _, plain = cv2.connectedComponents((~line).astype(np.uint8), connectivity=4, ltype=cv2.CV_32S)
-    near_end = cv2.dilate(_line_ends(line).astype(np.uint8), np.ones((5, 5), np.uint8)) > 0
-    open_ids = np.unique(plain[near_end & (plain > 0)])
-    is_open = np.isin(plain, open_ids)
-    offset = int(balls.max()) + 1
-    merged = np.where(is_open, balls, np.where(plain > 0, plain + offset, 0))
-    return _consecutive(merged)
+    return _merge_fragments(out, np.array(radii), 0.05)
 
 
-def _line_ends(line: np.ndarray) -> np.ndarray:
-    """End points of the skeleton of ``line``: skeleton pixels whose ring of 8 neighbours
-    holds exactly one run of skeleton pixels (crossing number 1)."""
-    sk = np.pad(_cv.skeleton(line), 1).astype(np.int8)
-    h, w = line.shape
-    ring = [(0, 0), (0, 1), (0, 2), (1, 2), (2, 2), (2, 1), (2, 0), (1, 0)]
-    nbs = [sk[dr : dr + h, dc : dc + w] for dr, dc in ring]
-    runs = sum(((nbs[k] == 0) & (nbs[(k + 1) % 8] == 1)).astype(np.int8) for k in range(8))
-    return (sk[1:-1, 1:-1] == 1) & (runs == 1)
+def _line_ends(skeleton: np.ndarray) -> np.ndarray:
+    """End points of a line skeleton (crossing number 1)."""
+    return skeleton & (_cv.crossing_number(skeleton) == 1)
 
 
 def _merge_fragments(lab: np.ndarray, radii: np.ndarray, fraction: float) -> np.ndarray:
@@ -390,9 +404,10 @@ def label_areas(image: np.ndarray, *, params: LabelParams | None = None) -> Labe
         raise ValueError("image: no line pixels (the image is blank at this threshold)")
     if line.all():
         raise ValueError("image: no closed areas (the image is all line at this threshold)")
+    skeleton = _cv.skeleton(line)
     gap = _gap(params)
     if gap > 0:
-        raw = close_gaps(line, max_gap=gap)
+        raw = close_gaps(line, max_gap=gap, skeleton=skeleton)
     else:
         raw = cv2.connectedComponents((~line).astype(np.uint8), connectivity=4, ltype=cv2.CV_32S)[1]
     n = int(raw.max())
@@ -416,6 +431,7 @@ def label_areas(image: np.ndarray, *, params: LabelParams | None = None) -> Labe
         regions=regions,
         adjacency=adjacency,
         background=background,
+        skeleton=skeleton,
         params=params,
     )
 

@@ -188,7 +188,7 @@ def trace_strokes(labeling: Labeling, *, min_length: int = 3, step: int = 2) -> 
     boundary = np.zeros(filled.shape, bool)
     boundary[coords[:, 0], coords[:, 1]] = True
     far = _cv.distance_to_zero(~boundary) > labeling.line_width + 1.5
-    sk = _cv.skeleton(line) & far
+    sk = labeling.skeleton & line & far
     orr, occ = np.nonzero(sk)
     open_groups = filled[orr, occ].astype(np.int64) * n1 + filled[orr, occ]
     all_coords = np.concatenate([coords, np.stack([orr, occ], axis=1)])

@@ -1,7 +1,7 @@
 """Per-pair features of the paper's matcher: AKAZE match counts N and area ratios S.
 
 AKAZE runs once per frame; each keypoint is given to every area that its neighbourhood
-(a disc of a quarter of the keypoint's diameter, at least 3 px) touches in the filled
+(a circle of a quarter of the keypoint's diameter, at least 3 px) touches in the filled
 label map. Descriptors are matched once between the frames (Hamming distance, Lowe's ratio
 test at 0.8), and ``N[i, j]`` counts the good matches between a keypoint of area ``i`` and
 one of area ``j``.
@@ -13,12 +13,13 @@ from dataclasses import dataclass
 
 import cv2
 import numpy as np
+from scipy import sparse
 
 from .. import _cv
 from ..label import Labeling
 from ._global import MotionFeatures, motion_features
 
-__all__ = ["FrameFeatures", "PairFeatures", "frame_features", "pair_features"]
+__all__ = ["FEATURE_SIDE", "FrameFeatures", "PairFeatures", "frame_features", "pair_features"]
 
 
 @dataclass(frozen=True)
@@ -56,23 +57,36 @@ class PairFeatures:
     motion: MotionFeatures
 
 
+#: AKAZE runs on a copy scaled to at most this many pixels on the long side: the features
+#: of line art are its corners and junctions, which survive the scaling, and detection
+#: and matching time grow with the pixel count.
+FEATURE_SIDE = 1280
+
+
 def frame_features(gray: np.ndarray, labeling: Labeling) -> FrameFeatures:
-    """Detect AKAZE once on a grey frame and give each keypoint to the areas it touches."""
-    points, sizes, desc = _cv.akaze_detect(gray)
+    """Detect AKAZE once on a grey frame and give each keypoint to the areas it touches.
+
+    A keypoint touches the areas found at its centre and at 8 points on a circle of a
+    quarter of its diameter (at least 3 px) in the filled label map.
+    """
     h, w = labeling.filled.shape
-    owners: list[tuple[int, int]] = []
-    for k, ((r, c), s) in enumerate(zip(points.tolist(), sizes.tolist())):
-        rad = max(3, int(round(s / 4)))
-        r0, c0 = int(round(r)), int(round(c))
-        win = labeling.filled[max(0, r0 - rad) : r0 + rad + 1, max(0, c0 - rad) : c0 + rad + 1]
-        for area in np.unique(win).tolist():
-            owners.append((k, area))
-    return FrameFeatures(
-        points=points,
-        sizes=sizes,
-        descriptors=desc,
-        owners=np.array(owners, dtype=np.int64).reshape(-1, 2),
-    )
+    scale = min(1.0, FEATURE_SIDE / max(h, w))
+    small = gray if scale == 1.0 else cv2.resize(gray, (round(w * scale), round(h * scale)), interpolation=cv2.INTER_AREA)
+    points, sizes, desc = _cv.akaze_detect(small)
+    points, sizes = points / scale, sizes / scale
+    if len(points) == 0:
+        owners = np.zeros((0, 2), np.int64)
+    else:
+        rad = np.maximum(3.0, sizes / 4.0)
+        ang = np.linspace(0, 2 * np.pi, 8, endpoint=False)
+        dr = np.concatenate([[0.0], np.sin(ang)])
+        dc = np.concatenate([[0.0], np.cos(ang)])
+        rr = np.clip(np.rint(points[:, :1] + rad[:, None] * dr), 0, h - 1).astype(np.int64)
+        cc = np.clip(np.rint(points[:, 1:] + rad[:, None] * dc), 0, w - 1).astype(np.int64)
+        areas = labeling.filled[rr, cc]
+        k = np.repeat(np.arange(len(points)), areas.shape[1])
+        owners = np.unique(np.stack([k, areas.ravel()], axis=1), axis=0)
+    return FrameFeatures(points=points, sizes=sizes, descriptors=desc, owners=owners.astype(np.int64))
 
 
 def pair_features(
@@ -89,12 +103,10 @@ def pair_features(
         if good:
             g = np.array(good, dtype=np.int64)
             pairs = np.concatenate([fa.points[g[:, 0]], fb.points[g[:, 1]]], axis=1)
-            own_a = _owner_lists(fa.owners, len(fa.points))
-            own_b = _owner_lists(fb.owners, len(fb.points))
-            for qa, tb in g.tolist():
-                for i in own_a[qa]:
-                    for j in own_b[tb]:
-                        counts[i - 1, j - 1] += 1.0
+            # (match, area of A) x (match, area of B) on the shared match index
+            ka = sparse.csr_matrix((np.ones(len(fa.owners)), (fa.owners[:, 0], fa.owners[:, 1])), shape=(len(fa.points), n_a + 1))
+            kb = sparse.csr_matrix((np.ones(len(fb.owners)), (fb.owners[:, 0], fb.owners[:, 1])), shape=(len(fb.points), n_b + 1))
+            counts = np.asarray((ka[g[:, 0]].T @ kb[g[:, 1]]).todense())[1:, 1:].astype(np.float64)
     area_a = la.areas.astype(np.float64)[:, None]
     area_b = lb.areas.astype(np.float64)[None, :]
     ratio = np.minimum(area_a, area_b) / np.maximum(area_a, area_b)
@@ -104,10 +116,3 @@ def pair_features(
         point_pairs=pairs,
         motion=motion_features(la, lb, matches=counts, point_pairs=pairs),
     )
-
-
-def _owner_lists(owners: np.ndarray, n: int) -> list[list[int]]:
-    out: list[list[int]] = [[] for _ in range(n)]
-    for k, area in owners.tolist():
-        out[k].append(area)
-    return out

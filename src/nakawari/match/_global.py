@@ -30,6 +30,7 @@ from dataclasses import dataclass
 
 import cv2
 import numpy as np
+from scipy import sparse
 from scipy.optimize import linear_sum_assignment
 
 from ..label import Labeling
@@ -38,6 +39,8 @@ from ._types import Constraints, Matching
 __all__ = ["MotionFeatures", "MotionParams", "motion_features", "motion_match"]
 
 _BIG = 1e6
+#: Optical flow runs on copies scaled to at most this many pixels on the long side.
+FLOW_SIDE = 1024
 
 
 @dataclass(frozen=True)
@@ -62,7 +65,10 @@ class MotionParams:
     no_match_cost : float
         Cost of leaving an area unmatched.
     iterations : int
-        Refinement rounds with neighbour motion.
+        Refinement rounds with neighbour motion and context.
+    context_weight : float
+        Bonus for a pair (i, j) per unit share of i's boundary whose neighbours are
+        matched to neighbours of j (the connection cue of the paper, made global).
     """
 
     sigma_position: float = 1.0
@@ -73,6 +79,7 @@ class MotionParams:
     feature_weight: float = 0.5
     no_match_cost: float = 10.0
     iterations: int = 3
+    context_weight: float = 4.0
 
     def __post_init__(self) -> None:
         for name in ("sigma_position", "sigma_size", "sigma_shape", "sigma_colour", "no_match_cost"):
@@ -115,6 +122,8 @@ class MotionFeatures:
     colour_close: np.ndarray
     neighbours_a: tuple[tuple[np.ndarray, np.ndarray], ...]
     neighbours_b: tuple[tuple[np.ndarray, np.ndarray], ...]
+    boundary_share_a: sparse.csr_matrix
+    adjacent_b: sparse.csr_matrix
     scale: float
     background_a: int
     background_b: int
@@ -156,6 +165,33 @@ def _neighbours(lab: Labeling) -> tuple[tuple[np.ndarray, np.ndarray], ...]:
         ids[j - 1].append(i)
         wts[j - 1].append(float(length))
     return tuple((np.array(a, np.int64), np.array(w, np.float64)) for a, w in zip(ids, wts))
+
+
+def _adjacency_matrix(lab: Labeling, *, normalise: bool) -> sparse.csr_matrix:
+    """(n, n) adjacency; rows normalised to shares of each area's boundary, or binary."""
+    n = lab.n
+    if len(lab.adjacency) == 0:
+        return sparse.csr_matrix((n, n))
+    i, j, w = (lab.adjacency[:, k] for k in range(3))
+    rows = np.concatenate([i, j]) - 1
+    cols = np.concatenate([j, i]) - 1
+    vals = np.concatenate([w, w]).astype(np.float64) if normalise else np.ones(2 * len(i))
+    m = sparse.coo_matrix((vals, (rows, cols)), shape=(n, n)).tocsr()
+    if normalise:
+        total = np.asarray(m.sum(axis=1)).ravel()
+        m = sparse.diags(1.0 / np.maximum(total, 1e-9)) @ m
+    return m.tocsr()
+
+
+def _context(mf: MotionFeatures, pairs: list[tuple[int, int]], n_b: int) -> np.ndarray:
+    """(n_a, n_b): share of the boundary of area i of A whose neighbour is matched to a
+    neighbour of area j of B."""
+    n_a = mf.boundary_share_a.shape[0]
+    if not pairs:
+        return np.zeros((n_a, n_b))
+    r, c = zip(*pairs)
+    assign = sparse.coo_matrix((np.ones(len(pairs)), (r, c)), shape=(n_a, n_b)).tocsr()
+    return np.asarray((mf.boundary_share_a @ assign @ mf.adjacent_b).todense())
 
 
 def _global_motion(la: Labeling, lb: Labeling, point_pairs: np.ndarray) -> np.ndarray:
@@ -235,8 +271,8 @@ def motion_features(
     unary[:, bg_b - 1] = _BIG
     unary[bg_a - 1, bg_b - 1] = -_BIG / 1e3  # the backgrounds correspond
     _, size_b = _foreground(lb)
-    # every other pixel of every other row of A's areas, for the overlap after motion
-    step = 2 if la.labels.size > 40_000 else 1
+    # a grid sample of about 250,000 pixels of A's areas, for the overlap after motion
+    step = int(np.clip(np.sqrt(la.labels.size / 250_000), 1, 4))
     sub = la.labels[::step, ::step]
     rr, cc = np.nonzero(sub > 0)
     pix = np.stack([rr * step, cc * step], axis=1).astype(np.float64)
@@ -262,6 +298,8 @@ def motion_features(
         colour_close=colour < 2.0 * params.sigma_colour,
         neighbours_a=_neighbours(la),
         neighbours_b=_neighbours(lb),
+        boundary_share_a=_adjacency_matrix(la, normalise=True),
+        adjacent_b=_adjacency_matrix(lb, normalise=False),
         scale=0.02 * size_b,
         background_a=bg_a,
         background_b=bg_b,
@@ -284,8 +322,17 @@ def _flow(labels_a_in_b: np.ndarray, labels_b: np.ndarray) -> np.ndarray:
         img = np.where(lab > 0, 255, 0).astype(np.uint8)
         return cv2.GaussianBlur(img, (0, 0), 2.0)
 
+    h, w = labels_b.shape
+    scale = min(1.0, FLOW_SIDE / max(h, w))
+    a, b = prep(labels_a_in_b), prep(labels_b)
+    if scale < 1.0:
+        size = (round(w * scale), round(h * scale))
+        a = cv2.resize(a, size, interpolation=cv2.INTER_AREA)
+        b = cv2.resize(b, size, interpolation=cv2.INTER_AREA)
     dis = cv2.DISOpticalFlow_create(cv2.DISOPTICAL_FLOW_PRESET_MEDIUM)
-    f = dis.calc(prep(labels_a_in_b), prep(labels_b), None)  # (dx, dy) at the cv edge
+    f = dis.calc(a, b, None)  # (dx, dy) at the cv edge
+    if scale < 1.0:
+        f = cv2.resize(f, (w, h), interpolation=cv2.INTER_LINEAR) / scale
     return np.ascontiguousarray(f[:, :, ::-1])
 
 
@@ -336,9 +383,10 @@ def _neighbour_shift(mf: MotionFeatures, pairs: list[tuple[int, int]]) -> np.nda
             continue
         r = resid[ids - 1]
         ok = ~np.isnan(r[:, 0]) & (ids != mf.background_a)
-        if ok.any():
-            w = wts[ok]
-            out[i] = (r[ok] * w[:, None]).sum(0) / w.sum()
+        if ok.sum() >= 2:
+            out[i] = np.median(r[ok], axis=0)
+        elif ok.any():
+            out[i] = r[ok][0] * 0.5
     return out
 
 
@@ -389,6 +437,7 @@ def motion_match(
             mf.unary
             + _position_cost(mf, mf.flow_centroids_a + shift, params)
             - params.overlap_weight * _overlap_iou(mf, shift)
+            - params.context_weight * _context(mf, pairs if it > 0 else [], n_b)
         )
         cost = np.where(blocked, _BIG, cost)
         sub = cost[np.ix_(ia, jb)]
