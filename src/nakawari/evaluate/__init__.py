@@ -16,7 +16,7 @@ Metrics are pure functions on label maps, ground-truth maps and matchings (formu
 :func:`format_tables` prints the paper's tables.
 """
 
-from ._baseline import OVERLAP, overlap_match
+from ._baseline import OVERLAP, overlap_match, overlap_solver
 from ._corrections import CorrectionRun, corrections_to_complete
 from ._metrics import (
     AreaMatchScore,
@@ -69,6 +69,7 @@ __all__ = sorted(
         "line_match",
         "method_names",
         "overlap_match",
+        "overlap_solver",
         "results_document",
         "score_pair",
         "solver",

@@ -2,13 +2,15 @@
 
 from __future__ import annotations
 
+from collections.abc import Callable
+
 import numpy as np
 
 from ..label import Labeling
 from ..match import Constraints, Matching
 from ..match._types import one_to_one
 
-__all__ = ["OVERLAP", "overlap_match"]
+__all__ = ["OVERLAP", "overlap_match", "overlap_solver"]
 
 #: Name of the overlap baseline among the evaluated methods.
 OVERLAP = "overlap"
@@ -42,8 +44,20 @@ def overlap_match(la: Labeling, lb: Labeling, *, constraints: Constraints | None
     >>> overlap_match(lab, lab).pairs.tolist()
     [[1, 1], [2, 2]]
     """
-    constraints = constraints if constraints is not None else Constraints()
-    constraints.validate(la.n, lb.n)
+    return overlap_solver(la, lb)(constraints if constraints is not None else Constraints())
+
+
+def overlap_solver(la: Labeling, lb: Labeling) -> Callable[[Constraints], Matching]:
+    """``solve(constraints) -> Matching`` of :func:`overlap_match`, counting overlaps once.
+
+    Examples
+    --------
+    >>> from nakawari.label import label_areas
+    >>> img = np.full((20, 20, 3), 255, np.uint8); img[:, 9:11] = 0
+    >>> lab = label_areas(img)
+    >>> overlap_solver(lab, lab)(Constraints(forced=((1, 2),))).pairs.tolist()
+    [[1, 2]]
+    """
     h = min(la.labels.shape[0], lb.labels.shape[0])
     w = min(la.labels.shape[1], lb.labels.shape[1])
     a = la.labels[:h, :w].astype(np.int64).ravel()
@@ -53,4 +67,9 @@ def overlap_match(la: Labeling, lb: Labeling, *, constraints: Constraints | None
     proposals = [
         (float(c), int(k // (lb.n + 1)), int(k % (lb.n + 1))) for k, c in zip(key.tolist(), count.tolist())
     ]
-    return one_to_one(proposals, la.n, lb.n, constraints, OVERLAP)
+
+    def solve(constraints: Constraints) -> Matching:
+        constraints.validate(la.n, lb.n)
+        return one_to_one(proposals, la.n, lb.n, constraints, OVERLAP)
+
+    return solve

@@ -16,7 +16,7 @@ from ..io import InputError
 from ..match import Constraints, Matching, PairFeatures
 from ..pipeline import Frame, analyse_frame, correspond, pair_of
 from ..strokes import match_strokes
-from ._baseline import OVERLAP, overlap_match
+from ._baseline import OVERLAP, overlap_solver
 from ._corrections import corrections_to_complete
 from ._metrics import (
     AreaMatchScore,
@@ -104,7 +104,7 @@ def solver(method: str, fa: Frame, fb: Frame, features: PairFeatures) -> Callabl
     """
     check_methods([method])
     if method == OVERLAP:
-        return lambda c: overlap_match(fa.labeling, fb.labeling, constraints=c)
+        return overlap_solver(fa.labeling, fb.labeling)
     return lambda c: correspond(fa, fb, method=method, constraints=c, features=features).matching
 
 
@@ -140,7 +140,7 @@ def score_pair(
     check_methods([method])
     la, lb = fa.labeling, fb.labeling
     if method == OVERLAP:
-        m = overlap_match(la, lb)
+        m = overlap_solver(la, lb)(Constraints())
         sm = match_strokes(fa.strokes, fb.strokes, m, la, lb)
     else:
         result = correspond(fa, fb, method=method, features=features)
