@@ -13,6 +13,7 @@ import cv2
 import numpy as np
 import pytest
 
+from nakawari import export
 from nakawari import io as nio
 from nakawari.cli import main
 from nakawari.synth import generate_case
@@ -65,6 +66,7 @@ def saved(out):
 
 def test_opening_writes_a_match_folder(project):
     session, out, c = project
+    session.flush()
     assert sorted(p.name for p in out.iterdir()) == [
         "areas.png", "correspondence.json", "labels_a.png", "labels_b.png", "strokes.png", "ui_state.json"]
     doc = saved(out)
@@ -97,6 +99,9 @@ def test_pair_unpair_no_match_undo_redo_reset_autosave(project):
     assert r.json()["corrections"]["forced"] == [[a0, b1]]
     ui = json.loads((out / "ui_state.json").read_text())
     assert ui["format"] == "nakawari.ui_state" and ui["state_version"] == r.json()["version"]
+    session.flush()  # areas.png follows from a worker thread
+    want = export.areas_figure(session.fa.labeling, session.fb.labeling, session.result.matching)
+    assert np.array_equal(cv2.imread(str(out / "areas.png"))[:, :, ::-1], want)
     assert [e["action"]["op"] for e in ui["history"]] == ["pair", "no_match", "unpair", "reset"]
     assert ui["position"] == 3
 
@@ -109,12 +114,14 @@ def test_reopening_restores_the_exact_state(project, keys):
     c.post("/api/view", json={"view": {"mode": "strokes", "count": 5, "onion": True}})
     c.post("/api/undo", json={})
     before = c.get("/api/state").json()
+    session.flush()
     files = {p.name: p.read_bytes() for p in out.iterdir()}
     again = open_project(*keys, out)  # method and preset come back from the project
     c2 = client(again, out)
     assert c2.get("/api/state").json() == before
     assert c2.post("/api/redo", json={}).json()["corrections"]["unmatched_a"] == [a1]
     c2.post("/api/undo", json={})
+    again.flush()
     now = {p.name: p.read_bytes() for p in out.iterdir()}
     ui_then, ui_now = (json.loads(f.pop("ui_state.json")) for f in (files, now))
     assert now == files  # same corrections, same bytes
@@ -164,7 +171,7 @@ def test_a_changed_keyframe_is_reported_and_the_corrections_kept(project, keys, 
         ("/api/no_match", b'{"side": "c", "id": 2}', 400, 'side: expected "a" or "b", got "c"'),
         ("/api/unpair", b'{"a": 1, "b": 9}', 400, "are not a matched pair"),
         ("/api/method", b'{"method": "magic"}', 400, "method: expected one of"),
-        ("/api/view", b'{"view": {"count": 1000}}', 400, "view.count: expected an int in 0..48"),
+        ("/api/view", b'{"view": {"count": 1000}}', 400, "view.count: expected an int in 1..48"),
         ("/api/view", b'{"view": 3}', 400, "view: expected an object, got 3"),
         ("/api/undo", b"{}", 409, "undo: nothing to undo"),
         ("/api/pair", b'{"a": 2, "b": 3, "version": 7}', 409, "the project changed"),
@@ -232,12 +239,56 @@ def test_the_fixed_routes_serve_the_keyframes_labels_and_project_files(project):
     img = cv2.imdecode(np.frombuffer(png.content, np.uint8), cv2.IMREAD_COLOR)[:, :, ::-1]
     assert np.array_equal(img, session.fb.image)
     assert c.get("/files/correspondence.json").json()["format"] == "nakawari.correspondence"
+    session.flush()
     assert c.get("/files/areas.png").content == (out / "areas.png").read_bytes()
     page = c.get("/")
     assert "default-src 'self'" in page.headers["content-security-policy"]
     assert c.get("/static/app.js").headers["content-type"].startswith("text/javascript")
     meta = c.get("/api/meta").json()
     assert meta["frames"]["a"]["n_areas"] == fa.labeling.n
+
+
+def test_the_preview_serves_keys_and_inbetweens_as_pngs(shared):
+    session, out, c = shared
+    r = c.post("/api/preview", json={"count": 2, "interp": "linear"})
+    assert r.status_code == 200
+    body = r.json()
+    assert len(body["frames"]) == 4 and body["times"][0] == 0.0 and body["times"][-1] == 1.0
+    first = c.get(body["frames"][0])
+    img = cv2.imdecode(np.frombuffer(first.content, np.uint8), cv2.IMREAD_COLOR)[:, :, ::-1]
+    assert np.array_equal(img, session.fa.image)
+    assert c.get(body["frames"][1]).headers["content-type"] == "image/png"
+    assert c.post("/api/preview", json={"count": 2, "interp": "linear"}).json()["token"] == body["token"]
+    assert c.get(f"/api/preview/{body['token']}/4").status_code == 404
+    assert c.get("/api/preview/0123456789abcdef0123/0").status_code == 404
+    r = c.post("/api/preview", json={"spacing": "0,0.5,0.2,1"})
+    assert r.status_code == 400 and "spacing: expected strictly increasing" in r.json()["error"]
+    r = c.post("/api/preview", json={"count": 0})
+    assert r.status_code == 400 and "count: expected an int in 1..48 or null" in r.json()["error"]
+
+
+def test_export_writes_the_inbetween_outputs_into_the_project(project, keys):
+    session, out, c = project
+    _, (a0, _), (_, b1) = auto_pairs(c)
+    c.post("/api/pair", json={"a": a0, "b": b1})
+    r = c.post("/api/export", json={"spacing": "0,0.3,0.6,1"})
+    assert r.status_code == 200, r.text
+    files = r.json()["files"]
+    assert files[:4] == ["inbetween_01.png", "inbetween_01.svg", "inbetween_02.png", "inbetween_02.svg"]
+    assert {"animation.gif", "animation.mp4", "animation.svg", "strokes_a.svg", "strokes_b.svg", "inbetween.json"} <= set(files)
+    for name in files:
+        assert c.get(f"/files/{name}").content == (out / name).read_bytes()
+    manifest = json.loads((out / "inbetween.json").read_text())
+    assert [f["t"] for f in manifest["frames"]] == [0.3, 0.6] and manifest["method"] == session.method
+    assert saved(out)["corrections"]["forced"] == [[a0, b1]]  # what nakawari inbetween honoured
+    # a reopened project serves the exports already there
+    assert client(open_project(*keys, out), out).get("/files/animation.gif").status_code == 200
+    keys[0].write_bytes(keys[0].read_bytes() + b"\0")  # the keyframe changes behind the UI's back
+    try:
+        r = c.post("/api/export", json={"count": 2})
+        assert r.status_code == 409 and "changed on disk since the UI opened it" in r.json()["error"]
+    finally:
+        keys[0].write_bytes(keys[0].read_bytes()[:-1])
 
 
 def test_concurrent_mutations_from_threads_do_not_corrupt_the_project(project):
@@ -249,7 +300,7 @@ def test_concurrent_mutations_from_threads_do_not_corrupt_the_project(project):
     def work(a):
         with client(session, out) as cl:
             codes.append(cl.post("/api/no_match", json={"side": "a", "id": a}).status_code)
-            codes.append(cl.post("/api/view", json={"view": {"count": a % 40}}).status_code)
+            codes.append(cl.post("/api/view", json={"view": {"count": 1 + a % 40}}).status_code)
 
     threads = [threading.Thread(target=work, args=(a,)) for a in ids]
     for t in threads:

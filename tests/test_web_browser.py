@@ -108,6 +108,8 @@ def test_correct_a_wrong_match_by_clicking_and_find_it_after_a_reload(served):
             assert px("a", pa) == px("b", pw) and px("a", pa) != px("b", pb)
             version = session.version
             assert page.text_content("#ncorr") == "1"
+            page.wait_for_selector("body[data-preview]", timeout=15000)
+            token = page.get_attribute("body", "data-preview")
 
             # zoom into A around the area (hit-testing must follow the transform), then click A, then B
             x, y = page.evaluate(f"nakawari.screenPoint('a', {pa[0]}, {pa[1]})")
@@ -122,6 +124,7 @@ def test_correct_a_wrong_match_by_clicking_and_find_it_after_a_reload(served):
 
             assert row.get_attribute("data-b") == str(right)
             assert "user" in row.get_attribute("class")
+            page.wait_for_selector(f'body[data-preview]:not([data-preview="{token}"])', timeout=15000)  # re-rendered
             assert px("a", pa) == px("b", pb) and px("b", pw) != px("a", pa)
             page.keyboard.press("Escape")
             assert px("a", pa) == px("b", pb)
@@ -134,6 +137,21 @@ def test_correct_a_wrong_match_by_clicking_and_find_it_after_a_reload(served):
             assert row.get_attribute("data-b") == str(right) and "user" in row.get_attribute("class")
             assert px("a", pa) == px("b", pb)
             assert page.text_content("#ncorr") == "1"
+
+            # the preview: flip, onion skin, export
+            page.wait_for_selector("body[data-preview]", timeout=15000)
+            page.click("#pv-next")
+            assert page.get_attribute("body", "data-preview-frame") == "1"
+            page.click("#pv-next")
+            page.check("#pv-onion")
+            assert page.get_attribute("body", "data-preview-frame") == "2"
+            assert page.text_content("#pv-frame").startswith("inbetween 2 of 3")
+            page.click('#pv-export button[data-kind="gif"]')
+            page.wait_for_selector('body[data-exported="gif"]', timeout=30000)
+            assert page.get_attribute("#pv-exported a", "href") == "/files/animation.gif"
+            assert page.request.get(url + "files/animation.gif").body() == (out / "animation.gif").read_bytes()
+            manifest = json.loads((out / "inbetween.json").read_text())
+            assert len(manifest["frames"]) == 3 and (out / "animation.mp4").is_file()
 
             # the strokes view, then back; select the pair for the picture
             page.select_option("#mode", "strokes")

@@ -136,7 +136,7 @@ def test_repeating_an_edit_is_a_no_op_that_keeps_the_version(frames):
         (lambda s: s.no_match("c", 1), "side: expected 'a' or 'b', got 'c'"),
         (lambda s: s.clear("a", -1), "id: expected an area id of A"),
         (lambda s: s.set_method("nope"), "method: expected one of"),
-        (lambda s: s.set_view({"count": -1}), r"view.count: expected an int in 0\.\.48, got -1"),
+        (lambda s: s.set_view({"count": -1}), r"view.count: expected an int in 1\.\.48, got -1"),
         (lambda s: s.set_view({"zoom": 2}), "view: expected keys"),
     ],
 )
@@ -265,3 +265,38 @@ def test_constraints_reach_the_matcher(frames):
     c = s.constraints
     assert isinstance(c, Constraints) and c.forced == ((a0, b1),)
     assert s.result.constraints == c
+
+
+def test_the_preview_has_both_keys_around_the_inbetweens(frames):
+    s = make(frames)
+    fa, fb = frames
+    p = s.preview(count=2)
+    assert p["times"] == [0.0, pytest.approx(1 / 3), pytest.approx(2 / 3), 1.0]
+    assert len(p["images"]) == 4 and p["images"][0] is fa.image and p["images"][-1] is fb.image
+    assert all(im.shape == fa.image.shape and im.dtype == np.uint8 for im in p["images"])
+    assert s.preview(spacing="0,0.1,0.5,1")["times"] == [0.0, 0.1, 0.5, 1.0]
+    assert s.preview(count=1, ease="in")["times"] == [0.0, 0.25, 1.0]
+    solve = p["solve"]
+    (a0, _), (_, b1) = two_pairs(s.state())
+    s.pair(a0, b1)
+    assert s.preview(count=2)["solve"] != solve
+    s.set_view({"count": 7})
+    assert s.state()["solve"] == s.preview(count=2)["solve"]  # the view is not part of the solve
+
+
+@pytest.mark.parametrize(
+    "opts, message",
+    [
+        ({"count": 0}, r"count: expected an int in 1\.\.48, got 0"),
+        ({"count": 49}, r"count: expected an int in 1\.\.48, got 49"),
+        ({"spacing": "0,x,1"}, "spacing: expected comma-separated numbers"),
+        ({"spacing": "0,0.7,0.3,1"}, "spacing: expected strictly increasing"),
+        ({"spacing": "0,0.5,1", "ease": "in"}, "ease: expected 'none' with a spacing list"),
+        ({"ease": "bounce"}, "ease: expected one of"),
+        ({"interp": "cubic"}, "interp: expected one of"),
+        ({"unmatched": "blink"}, "unmatched: expected one of"),
+    ],
+)
+def test_bad_preview_options_are_value_errors(frames, opts, message):
+    with pytest.raises(ValueError, match=message):
+        make(frames).preview(**opts)

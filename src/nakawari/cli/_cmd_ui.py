@@ -70,6 +70,7 @@ def cmd_ui(args: argparse.Namespace) -> int:
         pass
     finally:
         sock.close()
+        session.flush()
     print("nakawari ui: stopped; the project is saved in " + str(out), file=sys.stderr, flush=True)
     return 0
 

@@ -29,6 +29,7 @@ __all__ = [
     "read_project_file",
     "read_ui_state",
     "save_ui_project",
+    "write_ui_state",
 ]
 
 UI_STATE = "ui_state.json"
@@ -191,6 +192,11 @@ def save_ui_project(
     text = _ui_state_text(state)  # fail before writing anything if it does not serialise
     write_match_outputs(out_dir, document, labels, pictures)
     write_text_atomic(Path(out_dir) / UI_STATE, text)
+
+
+def write_ui_state(out_dir: str | os.PathLike[str], state: dict[str, Any]) -> None:
+    """Write ``ui_state.json`` alone, atomically (when only the history or view changed)."""
+    write_text_atomic(Path(out_dir) / UI_STATE, _ui_state_text(state))
 
 
 def read_project_file(out_dir: str | os.PathLike[str], name: str) -> bytes | None:

@@ -8,6 +8,7 @@ checked key by key; a bad one gets a 4xx ``{"error": "..."}``. See ``docs/ui.md`
 
 from __future__ import annotations
 
+import hashlib
 import json
 import os
 import threading
@@ -27,15 +28,21 @@ from starlette.routing import Route
 
 from .. import io as nio
 from ..io import _ui as nio_ui
+from ._project import export_inbetweens, exported_files
+from ._options import MAX_PREVIEW
 from ._session import Conflict, Session
 
 __all__ = ["MAX_BODY", "PROJECT_FILES", "create_app"]
 
 #: Largest request body accepted, in bytes.
 MAX_BODY = 64 * 1024
-#: Project files the page may fetch under ``/files/<name>``.
+#: Project files the page may fetch under ``/files/<name>`` (plus the exports it made).
 PROJECT_FILES = ("correspondence.json", "ui_state.json", "labels_a.png", "labels_b.png", "areas.png", "strokes.png")
-_STATIC = {"app.js": "text/javascript; charset=utf-8", "app.css": "text/css; charset=utf-8"}
+_STATIC = {
+    "app.js": "text/javascript; charset=utf-8",
+    "preview.js": "text/javascript; charset=utf-8",
+    "app.css": "text/css; charset=utf-8",
+}
 _NO_STORE = {"Cache-Control": "no-store", "X-Content-Type-Options": "nosniff"}
 _CSP = "default-src 'self'; img-src 'self' data: blob:; style-src 'self'; script-src 'self'; frame-ancestors 'none'"
 
@@ -117,7 +124,8 @@ def create_app(
     """
     out = Path(out_dir)
     static = {name: resources.files("nakawari.web").joinpath("static", name).read_bytes() for name in (*_STATIC, "index.html")}
-    served = set(PROJECT_FILES)
+    served = set(PROJECT_FILES) | set(exported_files(out))
+    previews: dict[str, list[bytes]] = {}  # token -> PNG of each frame, the last few previews
     cache: dict[str, bytes] = {}
     cache_lock = threading.Lock()
 
@@ -176,13 +184,41 @@ def create_app(
             raise HTTPException(404, "not found")
         kinds = {".json": "application/json", ".png": "image/png", ".svg": "image/svg+xml",
                  ".gif": "image/gif", ".mp4": "video/mp4"}
-        headers = {**_NO_STORE, "Content-Security-Policy": "default-src 'none'; img-src 'self'; style-src 'unsafe-inline'"}
+        headers = {**_NO_STORE, "Content-Security-Policy": "default-src 'none'; img-src 'self'; media-src 'self'; style-src 'unsafe-inline'"}
         return Response(data, media_type=kinds.get(Path(name).suffix, "application/octet-stream"), headers=headers)
+
+    async def preview_frame(request: Request) -> Response:
+        token, k = request.path_params["token"], request.path_params["k"]
+        frames = previews.get(token)
+        if frames is None or not k.isdigit() or int(k) >= len(frames):
+            raise HTTPException(404, "not found")
+        return Response(frames[int(k)], media_type="image/png", headers={"Cache-Control": "max-age=600"})
+
+    def make_preview(body: dict) -> dict:
+        opts = {k: body[k] for k in ("count", "spacing", "ease", "interp", "unmatched") if k in body}
+        result = session.preview(**opts)
+        token = hashlib.sha256(json.dumps([result["solve"], opts], sort_keys=True).encode()).hexdigest()[:20]
+        if token not in previews:
+            pngs = [nio.encode_png(im) for im in result["images"]]
+            with cache_lock:
+                previews[token] = pngs
+                while len(previews) > 4:
+                    previews.pop(next(iter(previews)))
+        return {"version": result["version"], "solve": result["solve"], "times": result["times"], "token": token,
+                "frames": [f"/api/preview/{token}/{k}" for k in range(len(result["times"]))]}
+
+    def export(body: dict) -> dict:
+        opts = {k: body[k] for k in ("count", "spacing", "ease", "interp", "unmatched") if k in body}
+        names = export_inbetweens(session, out, **opts)
+        with cache_lock:
+            served.update(names)
+        return {"version": session.version, "files": names, "urls": {n: f"/files/{n}" for n in names}}
 
     def mutation(
         fields: dict[str, _Field],
         required: tuple[str, ...],
         call: Callable[[dict], Any],
+        failed: str = "could not save the project, the change was not made",
     ) -> Callable[[Request], Awaitable[Response]]:
         async def endpoint(request: Request) -> Response:
             try:
@@ -192,20 +228,30 @@ def create_app(
                 return _error(err.status, str(err))
             except Conflict as err:
                 return _error(409, str(err), version=session.version)
+            except nio.InputError as err:  # a ValueError too: test it first
+                return _error(409, f"{failed}: {err}")
             except ValueError as err:
                 return _error(400, str(err))
-            except (nio.InputError, OSError) as err:
-                return _error(500, f"could not save the project, the change was not made: {err}")
+            except OSError as err:
+                return _error(500, f"{failed}: {err}")
 
         return endpoint
 
     side_ok: _Field = (lambda v: v in ("a", "b"), '"a" or "b"')
     id_ok: _Field = (_is_int, "an area id (an int)")
+    preview_fields: dict[str, _Field] = {
+        "count": (lambda v: v is None or (_is_int(v) and 1 <= v <= MAX_PREVIEW), f"an int in 1..{MAX_PREVIEW} or null"),
+        "spacing": (lambda v: v is None or (isinstance(v, str) and len(v) <= 400), "a list such as \"0,0.25,0.5,1\" or null"),
+        "ease": (lambda v: isinstance(v, str), "an ease name"),
+        "interp": (lambda v: isinstance(v, str), "an interpolation name"),
+        "unmatched": (lambda v: isinstance(v, str), "fade, hold or hide"),
+    }
     pair_fields = {"a": id_ok, "b": id_ok}
     area_fields = {"side": side_ok, "id": id_ok}
 
     def saved(body: dict) -> dict:
         session.save_now()
+        session.flush()
         return {**session.state(), "saved": sorted(n for n in PROJECT_FILES)}
 
     routes = [
@@ -238,6 +284,9 @@ def create_app(
                                     lambda d: session.set_view(d["view"], expected=d.get("version"))),
               methods=["POST"]),
         Route("/api/save", mutation({}, (), saved), methods=["POST"]),
+        Route("/api/preview", mutation(preview_fields, (), make_preview), methods=["POST"]),
+        Route("/api/preview/{token}/{k}", preview_frame),
+        Route("/api/export", mutation(preview_fields, (), export, "export failed"), methods=["POST"]),
     ]
 
     async def http_error(request: Request, exc: Exception) -> Response:

@@ -2,7 +2,9 @@
 
 from __future__ import annotations
 
+import json
 import os
+import threading
 from collections.abc import Callable
 from pathlib import Path
 
@@ -12,9 +14,13 @@ from ..io import _ui as nio_ui
 from ..label import PRESETS
 from ..match import DEFAULT_METHOD, METHODS
 from ..pipeline import analyse_frame
+from ._options import preview_times
 from ._session import Session
 
-__all__ = ["FolderStore", "default_project_dir", "open_project"]
+__all__ = ["EXPORT_FILES", "FolderStore", "default_project_dir", "export_inbetweens", "exported_files", "open_project"]
+
+#: Files ``nakawari inbetween`` writes besides the frames ``inbetween_NN.png/.svg``.
+EXPORT_FILES = ("inbetween.json", "strokes_a.svg", "strokes_b.svg", "animation.gif", "animation.mp4", "animation.svg")
 
 
 def default_project_dir(a: str | os.PathLike[str], b: str | os.PathLike[str]) -> Path:
@@ -28,16 +34,34 @@ def default_project_dir(a: str | os.PathLike[str], b: str | os.PathLike[str]) ->
 
 
 class FolderStore:
-    """Save a :class:`Session` into its project folder: the ``nakawari match`` outputs
-    (correspondence.json with the corrections, label maps, areas.png, strokes.png) and
-    ui_state.json. The label maps are written on the first save only: they never change
-    during a session."""
+    """Save a :class:`Session` into its project folder.
 
-    def __init__(self, out_dir: str | os.PathLike[str]) -> None:
+    The folder is a ``nakawari match`` output folder plus ui_state.json. On every change
+    ``correspondence.json`` (with the corrections) and ``ui_state.json`` are written at
+    once, atomically, before the edit returns; when only the history position or the view
+    changed, ``ui_state.json`` alone. The label maps are written on the first save only
+    (they never change during a session). The pictures ``areas.png`` and ``strokes.png``
+    take longest to encode, so with ``background=True`` a worker thread writes them
+    just after, always for the latest state; :meth:`flush` waits for it.
+    """
+
+    def __init__(self, out_dir: str | os.PathLike[str], *, background: bool = True,
+                 warn: Callable[[str], None] = lambda _m: None) -> None:
         self.out_dir = Path(out_dir)
+        self.background = background
+        self._warn = warn
+        self._written: str | None = None  # solve key of the correspondence.json on disk
         self._labels_written = False
+        self._cond = threading.Condition()
+        self._pending: tuple | None = None
+        self._busy = False
+        self._thread: threading.Thread | None = None
 
     def __call__(self, session: Session) -> None:
+        key = session.solve_key()
+        if key == self._written and self._labels_written:
+            nio_ui.write_ui_state(self.out_dir, session.ui_state())
+            return
         fa, fb, result = session.fa, session.fb, session.result
         doc = nio.correspondence_document(
             frames=session.frames,
@@ -47,15 +71,48 @@ class FolderStore:
             method=session.method,
             preset=session.preset,
         )
-        pictures = {
-            "areas.png": export.areas_figure(fa.labeling, fb.labeling, result.matching),
-            "strokes.png": export.strokes_figure(
-                fa.labeling.labels.shape, fa.strokes, fb.labeling.labels.shape, fb.strokes, result.strokes
-            ),
-        }
         labels = {} if self._labels_written else {"a": fa.labeling.labels, "b": fb.labeling.labels}
+        job = (fa, fb, result)
+        pictures = {} if self.background else _pictures(*job)
         nio_ui.save_ui_project(self.out_dir, document=doc, labels=labels, pictures=pictures, state=session.ui_state())
-        self._labels_written = True
+        self._labels_written, self._written = True, key
+        if self.background:
+            with self._cond:
+                self._pending = job
+                if self._thread is None:
+                    self._thread = threading.Thread(target=self._work, name="nakawari-pictures", daemon=True)
+                    self._thread.start()
+                self._cond.notify_all()
+
+    def _work(self) -> None:
+        while True:
+            with self._cond:
+                while self._pending is None:
+                    self._cond.wait()
+                job, self._pending, self._busy = self._pending, None, True
+            try:
+                for name, image in _pictures(*job).items():
+                    nio.write_png(self.out_dir / name, image)
+            except Exception as err:  # a full disk must not kill the server; the next save retries
+                self._warn(f"warning: could not write areas.png/strokes.png: {err}")
+            finally:
+                with self._cond:
+                    self._busy = False
+                    self._cond.notify_all()
+
+    def flush(self, timeout: float = 60.0) -> None:
+        """Wait until the pictures on disk show the last saved state."""
+        with self._cond:
+            self._cond.wait_for(lambda: self._pending is None and not self._busy, timeout=timeout)
+
+
+def _pictures(fa, fb, result) -> dict:
+    return {
+        "areas.png": export.areas_figure(fa.labeling, fb.labeling, result.matching),
+        "strokes.png": export.strokes_figure(
+            fa.labeling.labels.shape, fa.strokes, fb.labeling.labels.shape, fb.strokes, result.strokes
+        ),
+    }
 
 
 def open_project(
@@ -66,6 +123,7 @@ def open_project(
     method: str | None = None,
     preset: str | None = None,
     say: Callable[[str], None] = lambda _m: None,
+    background: bool = True,
 ) -> Session:
     """Analyse the keyframes, restore the saved corrections and history, save once.
 
@@ -79,6 +137,8 @@ def open_project(
         Matcher and labeling preset; by default the project's, else the defaults.
     say : callable
         Progress messages.
+    background : bool
+        Write areas.png and strokes.png from a worker thread (see :class:`FolderStore`).
 
     Raises
     ------
@@ -122,9 +182,76 @@ def open_project(
         saved_frames=doc["frames"] if doc else None,
         saved_state=state,
         saved_preset=doc["preset"] if doc else None,
-        save=FolderStore(out),
+        save=FolderStore(out, background=background, warn=say),
     )
     for w in session.warnings:
         say(f"warning: {w}")
     session.save_now()
     return session
+
+
+def export_inbetweens(
+    session: Session,
+    out_dir: str | os.PathLike[str],
+    *,
+    count: int | None = None,
+    spacing: str | None = None,
+    ease: str = "none",
+    interp: str | None = None,
+    unmatched: str = "fade",
+) -> list[str]:
+    """Run ``nakawari inbetween A B -o out_dir`` with the session's matcher and options.
+
+    The command reads the corrections the session saved in the folder, so its outputs
+    (``inbetween_NN.png/.svg``, ``strokes_a/b.svg``, ``animation.gif/.mp4/.svg``,
+    ``inbetween.json``) show the corrected correspondence. Edits wait while it runs.
+
+    Returns
+    -------
+    list of str
+        The names of the files written, as listed by ``inbetween.json``.
+
+    Raises
+    ------
+    InputError
+        A keyframe changed on disk since the session opened it, or the command failed.
+    ValueError
+        Bad options (checked by :meth:`Session.preview`'s rules).
+    """
+    from ..cli import _parser
+    from ..inbetween import DEFAULT_INTERP
+
+    interp = interp or DEFAULT_INTERP
+    preview_times(count=count, spacing=spacing, ease=ease, interp=interp, unmatched=unmatched)
+    out = Path(out_dir)
+    with session.lock:
+        for side in ("a", "b"):
+            path = session.frames[side]["path"]
+            if not Path(path).is_file() or nio.file_sha256(path) != session.frames[side]["sha256"]:
+                raise nio.InputError(f"{path}: keyframe {side.upper()} changed on disk since the UI opened it; restart nakawari ui")
+        session.save_now()
+        argv = ["inbetween", session.frames["a"]["path"], session.frames["b"]["path"], "-o", str(out),
+                "--method", session.method, "--preset", session.preset, "--ease", ease, "--interp", interp,
+                "--unmatched", unmatched, "-q"]
+        argv += ["--spacing", spacing] if spacing else ["-n", str(count or 3)]
+        try:
+            args = _parser().parse_args(argv)
+        except SystemExit:
+            raise ValueError(f"options: not accepted by nakawari inbetween: {' '.join(argv[5:])}") from None
+        code = args.func(args)
+        if code != 0:
+            raise nio.InputError(f"nakawari inbetween: exit code {code}")
+    return exported_files(out)
+
+
+def exported_files(out_dir: str | os.PathLike[str]) -> list[str]:
+    """The ``nakawari inbetween`` outputs present in the folder, frames as its manifest lists them."""
+    raw = nio_ui.read_project_file(out_dir, EXPORT_FILES[0])
+    try:
+        manifest = json.loads(raw) if raw else {}
+    except (UnicodeDecodeError, json.JSONDecodeError):
+        manifest = {}
+    rows = manifest.get("frames", []) if isinstance(manifest, dict) else []
+    frames = [n for row in rows if isinstance(row, dict) for n in (row.get("png"), row.get("svg")) if isinstance(n, str)]
+    present = [n for n in frames if nio_ui.read_project_file(out_dir, n) is not None]
+    return [*present, *(n for n in EXPORT_FILES if nio_ui.read_project_file(out_dir, n) is not None)]

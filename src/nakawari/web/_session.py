@@ -18,6 +18,7 @@ flagged *low*. A pair forced by the user has confidence 1.
 
 from __future__ import annotations
 
+import json
 import threading
 from collections.abc import Callable
 from dataclasses import dataclass
@@ -25,18 +26,17 @@ from typing import Any
 
 import numpy as np
 
+from .. import inbetween as ib
 from ..cli._cmd_match import _constraints_from
 from ..export import pair_colours
 from ..match import METHODS, Constraints
 from ..pipeline import Correspondence, Frame, correspond, pair_of
+from ._options import MAX_PREVIEW, VIEW_DEFAULTS, check_view, preview_times
 
-__all__ = ["Conflict", "Edit", "LOW_CONFIDENCE", "Session", "VIEW_DEFAULTS", "constraints_dict"]
+__all__ = ["Conflict", "Edit", "LOW_CONFIDENCE", "Session", "constraints_dict"]
 
 #: A pair scoring below this fraction of the median automatic score is flagged low-confidence.
 LOW_CONFIDENCE = 0.75
-#: View settings saved in ui_state.json, with their defaults.
-VIEW_DEFAULTS: dict[str, Any] = {"mode": "areas", "count": 3, "spacing": "", "onion": False}
-_VIEW_MODES = ("areas", "strokes")
 
 
 class Conflict(Exception):
@@ -143,7 +143,9 @@ class Session:
         self.features = pair_of(fa, fb)
         self.n_a, self.n_b = fa.labeling.n, fb.labeling.n
         self._save = save
-        self._lock = threading.RLock()
+        self.lock = threading.RLock()
+        self._lock = self.lock
+        self._plan: tuple[Any, str, Any] | None = None  # (result, interp, plan) of the last preview
         self.warnings: list[str] = []
         self.view = dict(VIEW_DEFAULTS)
         self._restore(corrections, saved_frames or {}, saved_state, saved_preset)
@@ -165,7 +167,7 @@ class Session:
         changed = [s for s in ("a", "b") if saved_frames.get(s, {}).get("sha256") not in (None, self.frames[s]["sha256"])]
         if saved_state is not None:
             self.version = int(saved_state["version"])
-            self.view.update(self._checked_view(saved_state.get("view", {}), strict=False))
+            self.view.update(check_view(saved_state.get("view", {}), strict=False))
         reasons = [f"keyframe {s.upper()} ({self.frames[s]['path']}) changed since the project was saved" for s in changed]
         if saved_preset is not None and saved_preset != self.preset:
             reasons.append(f"the labeling preset changed from {saved_preset!r} to {self.preset!r}")
@@ -252,6 +254,7 @@ class Session:
                 "stroke_pairs": self._result.strokes.pairs.tolist(),
                 "warnings": list(self.warnings),
                 "view": dict(self.view),
+                "solve": self.solve_key(),
             }
 
     def meta(self) -> dict[str, Any]:
@@ -272,6 +275,8 @@ class Session:
                  "points": np.round(s.points, 1).tolist(), "width": round(float(np.mean(s.widths)), 2) if len(s.widths) else 1.0}
                 for s in f.strokes
             ]
+        out["inbetween"] = {"eases": list(ib.EASES), "interps": list(ib.INTERPS), "unmatched": list(ib.UNMATCHED),
+                            "max": MAX_PREVIEW, "same_size": self.fa.image.shape == self.fb.image.shape}
         out["palette"] = {
             "areas": [_hex(c) for c in pair_colours(self.n_a)],
             "strokes": [_hex(c) for c in pair_colours(max((s.id for s in self.fa.strokes), default=0))],
@@ -292,11 +297,58 @@ class Session:
                 "history": [{"action": e.action, "corrections": constraints_dict(e.corrections)} for e in self.history],
             }
 
+    def solve_key(self) -> str:
+        """Identifies what the correspondence depends on: the matcher and the corrections."""
+        with self._lock:
+            return json.dumps([self.method, constraints_dict(_canon(self.constraints))], separators=(",", ":"))
+
+    def preview(
+        self,
+        *,
+        count: int | None = None,
+        spacing: str | None = None,
+        ease: str = "none",
+        interp: str = ib.DEFAULT_INTERP,
+        unmatched: str = "fade",
+    ) -> dict[str, Any]:
+        """Key A, the inbetweens and key B of the current correspondence, in memory.
+
+        ``count`` inbetweens (default 3) or an explicit ``spacing`` list such as
+        ``"0,0.25,0.5,1"``, with :mod:`nakawari.inbetween`'s ease, interpolation and
+        unmatched-stroke options. Returns ``version``, ``times`` (keys included: 0 ... 1)
+        ``images`` ((H, W, 3) uint8 each) and ``solve`` (:meth:`solve_key`). Raises ValueError
+        for bad options.
+        """
+        times = preview_times(count=count, spacing=spacing, ease=ease, interp=interp, unmatched=unmatched)
+        if self.fa.image.shape != self.fb.image.shape:
+            raise ValueError("frames: the inbetween preview needs keys of the same size")
+        with self._lock:  # a snapshot; the work runs outside the lock so edits never wait for it
+            version, result, solve, cached = self.version, self._result, self.solve_key(), self._plan
+        if cached is not None and cached[0] is result and cached[1] == interp:
+            plan = cached[2]
+        else:
+            plan = ib.plan_inbetween(self.fa, self.fb, result, interp=interp)
+            with self._lock:
+                self._plan = (result, interp, plan)
+        drawn = ib.inbetween_frames(plan, times, unmatched=unmatched)
+        return {
+            "version": version,
+            "solve": solve,
+            "times": [0.0, *[round(float(t), 6) for t in times], 1.0],
+            "images": [self.fa.image, *[im for _, im in drawn], self.fb.image],
+        }
+
     def save_now(self) -> None:
         """Call the ``save`` callback (e.g. once after opening)."""
         with self._lock:
             if self._save is not None:
                 self._save(self)
+
+    def flush(self) -> None:
+        """Wait for the ``save`` callback's background writes, if it has any (``flush()``)."""
+        flush = getattr(self._save, "flush", None)
+        if flush is not None:
+            flush()
 
     # -- editing --------------------------------------------------------------------
 
@@ -468,34 +520,9 @@ class Session:
 
         return self._mutate(expected, change)
 
-    @staticmethod
-    def _checked_view(view: object, *, strict: bool) -> dict[str, Any]:
-        out: dict[str, Any] = {}
-        if not isinstance(view, dict):
-            if strict:
-                raise ValueError(f"view: expected an object, got {type(view).__name__}")
-            return out
-        for key, value in view.items():
-            ok = {
-                "mode": lambda v: v in _VIEW_MODES,
-                "count": lambda v: isinstance(v, int) and not isinstance(v, bool) and 0 <= v <= 48,
-                "spacing": lambda v: isinstance(v, str) and len(v) <= 400,
-                "onion": lambda v: isinstance(v, bool),
-            }.get(key)
-            if ok is None or not ok(value):
-                if strict:
-                    expected = {"mode": f"one of {', '.join(_VIEW_MODES)}", "count": "an int in 0..48",
-                                "spacing": "a string of at most 400 characters", "onion": "true or false"}
-                    if key not in expected:
-                        raise ValueError(f"view: expected keys {', '.join(sorted(expected))}, got {key!r}")
-                    raise ValueError(f"view.{key}: expected {expected[key]}, got {value!r}")
-                continue
-            out[key] = value
-        return out
-
     def set_view(self, view: dict[str, Any], *, expected: int | None = None) -> dict[str, Any]:
         """Update the saved view settings (``mode``, ``count``, ``spacing``, ``onion``)."""
-        new = {**self.view, **self._checked_view(view, strict=True)}
+        new = {**self.view, **check_view(view, strict=True)}
 
         def change() -> bool:
             if new == self.view:

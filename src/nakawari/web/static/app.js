@@ -332,6 +332,7 @@
     F.canvas.style.imageRendering = v.s >= 2 ? "pixelated" : "auto";
   }
   function setView(side, v) {
+    S.fitted = false;
     const targets = $("link").checked ? SIDES : [side];
     for (const s of targets) { S.view[s] = { ...v }; applyView(s); }
   }
@@ -342,6 +343,7 @@
       S.view[side] = { s, tx: (vp.clientWidth - F.w * s) / 2, ty: (vp.clientHeight - F.h * s) / 2 };
       applyView(side);
     }
+    S.fitted = true;
   }
   function bindViewport(side) {
     const vp = $(`view-${side}`);
@@ -410,7 +412,9 @@
       else if (k === "a") act.clear();
       else if (k === "f") fit();
     });
-    window.addEventListener("resize", fit);
+    // Refit when a pane changes size, unless the user zoomed or panned since the last fit.
+    const ro = new ResizeObserver(() => { if (S.fitted) fit(); });
+    for (const side of SIDES) ro.observe($(`view-${side}`));
   }
   async function poll() {
     try {
@@ -432,6 +436,7 @@
     bindControls();
     fit();
     setState(await getJSON("/api/state"));
+    if (window.nakawariPreview) window.nakawariPreview.init(S.meta, S.state);
     document.body.dataset.ready = "1";
     setTimeout(poll, 1500);
   }
