@@ -13,7 +13,8 @@ Methods, all in the same run on the same pairs:
 * ``flow``: OpenCV DIS optical flow (medium preset) both ways, each key warped halfway
   along its flow and the two averaged;
 * ``linear``: nakawari's stroke tracks, vertex positions blended directly;
-* ``motion``: nakawari's default, strokes following their areas' motion on arcs.
+* ``motion``: nakawari's default, strokes following their areas' motion on arcs, drawn anew;
+* ``motion+warp``: the same tracks, the keys' own pixels moved along them (``--render warp``).
 
 The nakawari methods use the pipeline's defaults (labeling preset, matcher, unmatched
 strokes fading). Speed: the time to build the tracks and render 10 inbetweens of a
@@ -36,13 +37,21 @@ sys.path.insert(0, str(Path(__file__).resolve().parent))
 
 from _report import DATA, update_section  # noqa: E402
 
-from nakawari.inbetween import frame_times, inbetween_frames, interpolate, plan_inbetween, render_frame  # noqa: E402
+from nakawari.inbetween import (  # noqa: E402
+    frame_times,
+    inbetween_frames,
+    interpolate,
+    plan_inbetween,
+    render_frame,
+    warp_frame,
+)
 from nakawari.io import read_image  # noqa: E402
 from nakawari.match import DEFAULT_METHOD  # noqa: E402
 from nakawari.pipeline import analyse_frame, correspond  # noqa: E402
 from nakawari.synth import generate_case  # noqa: E402
 
-METHODS = ("crossfade", "flow", "linear", "motion")
+METHODS = ("crossfade", "flow", "linear", "motion", "motion+warp")
+BASELINES = ("crossfade", "flow", "linear")
 
 
 def line_pixels(image: np.ndarray, threshold: int) -> np.ndarray:
@@ -87,6 +96,8 @@ def nakawari_middles(a: np.ndarray, b: np.ndarray) -> tuple[dict[str, np.ndarray
     for interp in ("linear", "motion"):
         plan = plan_inbetween(fa, fb, corr, interp=interp)
         out[interp] = render_frame(interpolate(plan, 0.5))
+        if interp == "motion":
+            out["motion+warp"] = warp_frame(plan, 0.5, a, b)
         info = {"tracks": len(plan.tracks), "unmatched": len(plan.unmatched_a) + len(plan.unmatched_b)}
     return out, info
 
@@ -98,7 +109,7 @@ def evaluate(a: np.ndarray, b: np.ndarray, truth: np.ndarray, threshold: int) ->
     return {m: chamfer(frames[m], truth, threshold) for m in METHODS}, info
 
 
-def speed(repeats: int = 3) -> tuple[float, float, float]:
+def speed(repeats: int = 5) -> tuple[float, float, float]:
     """(plan s, 10 frames s, total s), medians over ``repeats`` runs on a 1920x1080 pair."""
     case = generate_case("cb", seed=0, size=(1080, 1920))
     fa, fb = analyse_frame(case.a), analyse_frame(case.b)
@@ -124,9 +135,7 @@ def _table(rows: dict[str, list[dict[str, float]]]) -> str:
         means = {m: float(np.nanmean([r[m] for r in results])) for m in METHODS}
         best = min(means.values())
         cells = [f"**{means[m]:.2f}**" if means[m] == best else f"{means[m]:.2f}" for m in METHODS]
-        wins = sum(
-            1 for r in results if r["motion"] <= min(r[m] for m in METHODS if m != "motion")
-        )
+        wins = sum(1 for r in results if r["motion"] <= min(r[m] for m in BASELINES))
         lines.append(f"| {name} | {len(results)} | " + " | ".join(cells) + f" | {wins}/{len(results)} |")
     return "\n".join(lines)
 
@@ -172,13 +181,13 @@ the pairs; lower is better; bold = best). Synthetic cases: `nakawari.synth.gener
 seed=0..{args.count - 1}, size=({h}, {w}))`, line pixels darkest channel < 160. Real: the
 `inbetween/atd` triplets (frame2 = truth), line pixels < 200. Matcher `{DEFAULT_METHOD}`, labeling
 preset `default`, unmatched strokes fading. "motion best on" counts the pairs where the motion
-default is at least as good as every baseline.
+default is at least as good as every baseline (cross-fade, flow, linear).
 
 {_table(rows)}
 
 Unmatched stroke tracks per pair (mean, of all tracks): {unmatched}.
 
-Speed, 1920x1080 synthetic `cb` pair, after analysis and matching (median of 3): building the
+Speed, 1920x1080 synthetic `cb` pair, after analysis and matching (median of 5): building the
 tracks {plan_s:.3f} s, interpolating and rendering 10 inbetweens {frames_s:.3f} s, total
 **{total_s:.3f} s** (target < 1 s).
 """

@@ -96,12 +96,12 @@ def test_gif_and_mp4_have_the_right_frames_and_size(run):
 def test_twos_and_spacing_list(keys, tmp_path):
     out = tmp_path / "out"
     rc = main(["inbetween", str(keys[0]), str(keys[1]), "-o", str(out), "--spacing", "0,0.1,0.3,0.7,0.9,1",
-               "--twos", "-q"])  # fmt: skip
+               "--twos", "--render", "warp", "-q"])  # fmt: skip
     assert rc == 0
     manifest = json.loads((out / "inbetween.json").read_text())
     assert [f["t"] for f in manifest["frames"]] == [0.1, 0.3, 0.7, 0.9]
     assert sorted(p.name for p in out.glob("inbetween_*.png")) == [f"inbetween_0{k}.png" for k in (1, 2, 3, 4)]
-    assert manifest["on"] == 2 and len(manifest["sequence"]) == 12
+    assert manifest["on"] == 2 and len(manifest["sequence"]) == 12 and manifest["render"] == "warp"
     reader = iio2.get_reader(out / "animation.mp4", format="FFMPEG")
     assert reader.count_frames() == 12  # 6 drawings on twos
     reader.close()
@@ -135,6 +135,7 @@ def test_same_bytes_twice(keys, run, tmp_path):
         (["--unmatched", "blink"], "--unmatched: expected one of fade, hold, hide, got 'blink'"),
         (["--method", "magic"], "--method: expected one of"),
         (["--fps", "0"], "--fps: expected 1..120"),
+        (["--render", "paint"], "--render: expected one of strokes, warp, got 'paint'"),
     ],
 )
 def test_bad_options_fail_cleanly(keys, tmp_path, capsys, extra, message):

@@ -201,3 +201,21 @@ def test_render_widths_and_determinism():
         StrokeFrame(0.5, (40, 80), ("s1",), (pts,), (np.full(2, 5.0),), np.zeros((1, 3), np.uint8), np.full(1, 0.5))
     )
     assert 120 <= int(half[20, 40, 0]) <= 135  # half opacity: mid grey
+
+
+def test_warp_frame_moves_the_keys_pixels(arm_pair):
+    from nakawari.inbetween import warp_frame
+
+    fa, fb, corr = arm_pair
+    plan = plan_inbetween(fa, fb, corr)
+    a, b = fa.image, fb.image
+    at0 = warp_frame(plan, 0.0, a, b)
+    assert np.mean(np.abs(at0.astype(int) - a) > 8) < 0.005  # key A, pixel for pixel
+    mid = warp_frame(plan, 0.5, a, b)
+    assert mid.tobytes() == warp_frame(plan, 0.5, a, b).tobytes()
+    ink = mid.min(axis=2) < 128
+    tip = PIVOT + 95 * np.array([np.sin(np.radians(30)), np.cos(np.radians(30))])  # arm tip, halfway round
+    r, c = np.rint(tip).astype(int)
+    assert ink[r - 12 : r + 13, c - 12 : c + 13].any()
+    with pytest.raises(ValueError, match="unmatched: expected one of"):
+        warp_frame(plan, 0.5, a, b, unmatched="blink")

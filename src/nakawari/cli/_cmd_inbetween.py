@@ -28,6 +28,7 @@ def _options(args: argparse.Namespace) -> dict:
         "ease": choice("--ease", args.ease, ib.EASES),
         "interp": choice("--interp", args.interp, ib.INTERPS),
         "unmatched": choice("--unmatched", args.unmatched, ib.UNMATCHED),
+        "render": choice("--render", args.render, ib.RENDERS),
         "method": choice("--method", args.method, METHODS),
         "preset": choice("--preset", args.preset, sorted(PRESETS)),
         "on": 2 if args.twos else 1,
@@ -98,7 +99,9 @@ def cmd_inbetween(args: argparse.Namespace) -> int:
     say(f"matched {len(result.matching.pairs)} area pairs and {len(result.strokes.pairs)} stroke pairs")
     plan = ib.plan_inbetween(fa, fb, result, interp=opts["interp"])
     times = opts["times"]
-    drawn = ib.inbetween_frames(plan, times, unmatched=opts["unmatched"])
+    drawn = ib.inbetween_frames(
+        plan, times, unmatched=opts["unmatched"], render=opts["render"], keys=(images["a"], images["b"])
+    )
     key_a = ib.interpolate(plan, 0.0)
     key_b = ib.interpolate(plan, 1.0)
     say(f"interpolated {len(times)} inbetween(s) ({opts['interp']}) of {len(plan.tracks)} strokes")
@@ -134,6 +137,7 @@ def cmd_inbetween(args: argparse.Namespace) -> int:
         "ease": opts["ease"],
         "spacing": None if opts["spacing"] is None else list(opts["spacing"]),
         "unmatched_mode": opts["unmatched"],
+        "render": opts["render"],
         "fps": opts["fps"],
         "on": opts["on"],
         "frames": frame_rows,
@@ -153,7 +157,7 @@ def cmd_inbetween(args: argparse.Namespace) -> int:
 
 def register(sub: argparse._SubParsersAction) -> None:
     """Add the ``inbetween`` command."""
-    from ..inbetween import DEFAULT_INTERP, EASES, INTERPS, UNMATCHED
+    from ..inbetween import DEFAULT_INTERP, EASES, INTERPS, RENDERS, UNMATCHED
     from ..label import PRESETS
     from ..match import DEFAULT_METHOD, METHODS
 
@@ -176,6 +180,9 @@ def register(sub: argparse._SubParsersAction) -> None:
                    help="motion: strokes follow their areas on arcs; linear: straight blend (default %(default)s)")
     p.add_argument("--unmatched", default="fade", metavar="|".join(UNMATCHED),
                    help="unmatched strokes fade in/out, hold until the middle, or hide (default %(default)s)")
+    p.add_argument("--render", default=RENDERS[0], metavar="|".join(RENDERS),
+                   help="PNG frames: strokes drawn anew, or warp: the keys' pixels moved along them "
+                   "(default %(default)s)")
     p.add_argument("--method", default=DEFAULT_METHOD, metavar="|".join(METHODS), help="matcher (default %(default)s)")
     p.add_argument("--preset", default="default", metavar="|".join(sorted(PRESETS)),
                    help="labeling constants (default %(default)s)")

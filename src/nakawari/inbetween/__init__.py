@@ -2,7 +2,8 @@
 
 :func:`plan_inbetween` turns an analysed key pair and its correspondence into stroke
 *tracks* (corresponding vertices, the areas' motions); :func:`interpolate` places the
-strokes at any time t; :func:`render_frame` draws them. :func:`frame_times` and
+strokes at any time t; :func:`render_frame` draws them, or :func:`warp_frame` moves the
+keys' own pixels along them. :func:`frame_times` and
 :func:`exposure` are the timing; :func:`inbetween_frames` does it all for a list of times.
 
 Coordinates are (row, col) throughout.
@@ -17,12 +18,14 @@ from ._motion import AreaMotions, interpolate_similarity
 from ._render import render_frame
 from ._timing import EASES, ease, exposure, frame_times, parse_spacing
 from ._vertex import align_pair, resample
+from ._warp import warp_frame
 
 __all__ = sorted(
     [
         "DEFAULT_INTERP",
         "EASES",
         "INTERPS",
+        "RENDERS",
         "UNMATCHED",
         "AreaMotions",
         "Inbetweening",
@@ -39,6 +42,7 @@ __all__ = sorted(
         "plan_inbetween",
         "render_frame",
         "resample",
+        "warp_frame",
     ]
 )
 
@@ -46,8 +50,17 @@ __all__ = sorted(
 DEFAULT_INTERP = INTERPS[0]
 
 
+#: Raster renderers of :func:`inbetween_frames`; the first is the default.
+RENDERS: tuple[str, ...] = ("strokes", "warp")
+
+
 def inbetween_frames(
-    plan: Inbetweening, times: np.ndarray | list[float], *, unmatched: str = "fade"
+    plan: Inbetweening,
+    times: np.ndarray | list[float],
+    *,
+    unmatched: str = "fade",
+    render: str = "strokes",
+    keys: tuple[np.ndarray, np.ndarray] | None = None,
 ) -> tuple[tuple[StrokeFrame, np.ndarray], ...]:
     """Strokes and raster image of the inbetween at each time.
 
@@ -59,13 +72,23 @@ def inbetween_frames(
         Times in [0, 1], e.g. from :func:`frame_times`.
     unmatched : str
         One of :data:`UNMATCHED`.
+    render : str
+        One of :data:`RENDERS`: ``"strokes"`` draws the strokes anew (:func:`render_frame`),
+        ``"warp"`` moves the keys' pixels along them (:func:`warp_frame`, needs ``keys``).
+    keys : (image_a, image_b), optional
+        The keys (RGB uint8), for ``render="warp"``.
 
     Returns
     -------
     tuple of (StrokeFrame, (H, W, 3) uint8)
     """
+    if render not in RENDERS:
+        raise ValueError(f"render: expected one of {', '.join(RENDERS)}, got {render!r}")
+    if render == "warp" and keys is None:
+        raise ValueError("keys: expected the two key images for render='warp', got None")
     out = []
     for t in np.asarray(times, np.float64).tolist():
         frame = interpolate(plan, t, unmatched=unmatched)
-        out.append((frame, render_frame(frame)))
+        image = render_frame(frame) if render == "strokes" else warp_frame(plan, t, *keys, unmatched=unmatched)
+        out.append((frame, image))
     return tuple(out)

@@ -33,7 +33,7 @@ from scipy.spatial import cKDTree
 from ._motion import AreaMotions, _inverse, apply, estimate_motions
 from ._vertex import align_pair, arc_lengths, resample
 
-__all__ = ["INTERPS", "UNMATCHED", "Inbetweening", "StrokeFrame", "Track", "interpolate", "plan_inbetween"]
+__all__ = ["INTERPS", "UNMATCHED", "Inbetweening", "StrokeFrame", "Track", "interpolate", "opacity", "plan_inbetween", "track_positions"]
 
 #: Interpolation modes; the first is the default.
 INTERPS: tuple[str, ...] = ("motion", "linear")
@@ -348,7 +348,8 @@ def _pair_leftovers(pred_a: list[np.ndarray], pts_b: list[np.ndarray], *, tol: f
     return sorted(out)
 
 
-def _opacity(kind: str, t: float, unmatched: str) -> float:
+def opacity(kind: str, t: float, unmatched: str) -> float:
+    """Opacity of a track of ``kind`` (see :attr:`Track.kind`) at time ``t``."""
     if kind == "matched":
         return 1.0
     u = t if kind == "a_only" else 1.0 - t  # 0 at the stroke's own key
@@ -361,6 +362,31 @@ def _opacity(kind: str, t: float, unmatched: str) -> float:
     if unmatched == "hold":
         return 1.0 if u < 0.5 else 0.0
     return 0.0
+
+
+def track_positions(plan: Inbetweening, t: float) -> tuple[np.ndarray, ...]:
+    """(K, 2) vertex positions (row, col) of every track at time ``t``, in track order."""
+    mt = plan.motions.at(t) if plan.interp == "motion" and len(plan.motions.areas) and 0.0 < t < 1.0 else None
+    m1 = plan.motions.matrices
+    out = []
+    for tr in plan.tracks:
+        if t == 0.0:
+            x = tr.points_a.copy()
+        elif t == 1.0:
+            x = tr.points_b.copy()
+        elif mt is None or tr.motion[0] < 0:
+            x = (1.0 - t) * tr.points_a + t * tr.points_b
+        else:
+            xa = tr.points_a
+            now = np.zeros_like(xa)
+            end = np.zeros_like(xa)
+            for k, w in zip(tr.motion.tolist(), tr.weights.tolist()):
+                if k >= 0 and w > 0:
+                    now += w * apply(mt[k], xa)
+                    end += w * apply(m1[k], xa)
+            x = now + t * (tr.points_b - end)
+        out.append(x)
+    return tuple(out)
 
 
 def interpolate(plan: Inbetweening, t: float, *, unmatched: str = "fade") -> StrokeFrame:
@@ -387,28 +413,11 @@ def interpolate(plan: Inbetweening, t: float, *, unmatched: str = "fade") -> Str
     t = float(t)
     if not 0.0 <= t <= 1.0:
         raise ValueError(f"t: expected a time in [0, 1], got {t!r}")
-    mt = plan.motions.at(t) if plan.interp == "motion" and len(plan.motions.areas) else None
-    m1 = plan.motions.matrices
     ids, pts_out, wid_out, cols, ops = [], [], [], [], []
-    for tr in plan.tracks:
-        op = _opacity(tr.kind, t, unmatched)
+    for tr, x in zip(plan.tracks, track_positions(plan, t)):
+        op = opacity(tr.kind, t, unmatched)
         if op <= 0.0:
             continue
-        if t == 0.0:
-            x = tr.points_a.copy()
-        elif t == 1.0:
-            x = tr.points_b.copy()
-        elif mt is None or tr.motion[0] < 0:
-            x = (1.0 - t) * tr.points_a + t * tr.points_b
-        else:
-            xa = tr.points_a
-            now = np.zeros_like(xa)
-            end = np.zeros_like(xa)
-            for k, w in zip(tr.motion.tolist(), tr.weights.tolist()):
-                if k >= 0 and w > 0:
-                    now += w * apply(mt[k], xa)
-                    end += w * apply(m1[k], xa)
-            x = now + t * (tr.points_b - end)
         ids.append(tr.id)
         pts_out.append(x)
         wid_out.append((1.0 - t) * tr.widths_a + t * tr.widths_b)
