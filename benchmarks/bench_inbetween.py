@@ -26,6 +26,7 @@ Usage: ``python benchmarks/bench_inbetween.py [--count 20] [--kinds ca,cb,cc,cd]
 from __future__ import annotations
 
 import argparse
+import os
 import sys
 import time
 from pathlib import Path
@@ -109,21 +110,23 @@ def evaluate(a: np.ndarray, b: np.ndarray, truth: np.ndarray, threshold: int) ->
     return {m: chamfer(frames[m], truth, threshold) for m in METHODS}, info
 
 
-def speed(repeats: int = 5) -> tuple[float, float, float]:
-    """(plan s, 10 frames s, total s), medians over ``repeats`` runs on a 1920x1080 pair."""
+def speed(repeats: int = 5) -> tuple[float, float, float, float]:
+    """Medians over ``repeats`` runs on a 1920x1080 pair: (plan s, 10 frames s, total wall s,
+    total CPU s of this process). CPU time is what the work costs when the machine is shared."""
     case = generate_case("cb", seed=0, size=(1080, 1920))
     fa, fb = analyse_frame(case.a), analyse_frame(case.b)
     corr = correspond(fa, fb, method=DEFAULT_METHOD)
     times = frame_times(count=10)
     rows = []
     for _ in range(repeats):
+        c0 = time.process_time()
         t0 = time.perf_counter()
         plan = plan_inbetween(fa, fb, corr)
         t1 = time.perf_counter()
         inbetween_frames(plan, times)
         t2 = time.perf_counter()
-        rows.append((t1 - t0, t2 - t1, t2 - t0))
-    return tuple(float(np.median([r[k] for r in rows])) for k in range(3))
+        rows.append((t1 - t0, t2 - t1, t2 - t0, time.process_time() - c0))
+    return tuple(float(np.median([r[k] for r in rows])) for k in range(4))
 
 
 def _table(rows: dict[str, list[dict[str, float]]]) -> str:
@@ -170,8 +173,9 @@ def main() -> int:
             rows["atd (real)"].append(res)
             extra["atd (real)"].append(info)
             print(clip.name, {k: round(v, 2) for k, v in res.items()}, info, flush=True)
-    plan_s, frames_s, total_s = speed()
-    print(f"speed 1920x1080: plan {plan_s:.3f} s, 10 frames {frames_s:.3f} s, total {total_s:.3f} s")
+    load = os.getloadavg()[0] if hasattr(os, "getloadavg") else float("nan")
+    plan_s, frames_s, total_s, cpu_s = speed()
+    print(f"speed 1920x1080: plan {plan_s:.3f} s, 10 frames {frames_s:.3f} s, total {total_s:.3f} s, cpu {cpu_s:.3f} s")
     unmatched = ", ".join(
         f"{k} {np.mean([x['unmatched'] for x in v]):.1f} of {np.mean([x['tracks'] for x in v]):.0f}"
         for k, v in extra.items() if v
@@ -189,7 +193,9 @@ Unmatched stroke tracks per pair (mean, of all tracks): {unmatched}.
 
 Speed, 1920x1080 synthetic `cb` pair, after analysis and matching (median of 5): building the
 tracks {plan_s:.3f} s, interpolating and rendering 10 inbetweens {frames_s:.3f} s, total
-**{total_s:.3f} s** (target < 1 s).
+**{total_s:.3f} s** wall clock, {cpu_s:.3f} s CPU time of the process (target < 1 s). The
+machine is shared with other work: the 1-minute load average was {load:.1f} on
+{os.cpu_count()} cores when the timing started.
 """
     if not args.no_write:
         update_section("inbetween", "Inbetweening: chamfer distance to the true middle frame, and speed", body)

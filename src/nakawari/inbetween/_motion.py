@@ -34,7 +34,7 @@ from scipy.spatial import cKDTree
 __all__ = ["AreaMotions", "apply", "estimate_motions", "fit_similarity", "interpolate_similarity"]
 
 _FAR = 1.0e5  # coordinate separation between stroke pairs in the constrained NN search
-_STARTS = 3  # ICP runs from the best initial rotations
+_STARTS = 2  # ICP runs from the best initial rotations
 _MAX_POINTS = 150  # vertices of A used per area (B keeps all, as the target)
 
 
@@ -188,11 +188,12 @@ def _fit_area(
         d, j = tree.query(np.column_stack([apply(m, p), pz]), k=1)
         return np.minimum(d, _FAR / 2), j
 
+    few = np.column_stack([p, pz])[:: max(1, len(p) // 48)]
     starts = []
     for theta in np.arange(16) * (np.pi / 8):
         r = _similarity(theta, 1.0, np.zeros(2))[:, :2]
         m = np.hstack([r, (cb - r @ ca)[:, None]])
-        d, _ = dist(m)
+        d = tree.query(np.column_stack([apply(m, few[:, :2]), few[:, 2]]), k=1)[0]
         starts.append((float(np.minimum(d, cap).mean()), len(starts), m))
     starts.sort(key=lambda x: (x[0], x[1]))
     best, best_cost = starts[0][2], np.inf
