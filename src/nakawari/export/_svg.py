@@ -60,11 +60,6 @@ def _header(shape: tuple[int, int], title: str | None) -> list[str]:
     return out
 
 
-def _ids_attr(track_id: str, extra: dict[str, str]) -> str:
-    parts = [f"id={quoteattr(track_id)}"] + [f"{k}={quoteattr(v)}" for k, v in extra.items()]
-    return " ".join(parts)
-
-
 def frame_svg(frame, *, title: str | None = None, stroke_ids: dict[str, tuple[int, int]] | None = None) -> str:
     """One frame's strokes as an SVG document.
 
@@ -99,7 +94,7 @@ def frame_svg(frame, *, title: str | None = None, stroke_ids: dict[str, tuple[in
         op = float(frame.opacity[k])
         opacity = "" if op >= 1.0 else f' stroke-opacity="{_num(op)}"'
         lines.append(
-            f'<path {_ids_attr(tid, {})} d="{_d(frame.points[k])}" stroke="{_hex(frame.colours[k])}" '
+            f'<path id={quoteattr(tid)} d="{_d(frame.points[k])}" stroke="{_hex(frame.colours[k])}" '
             f'stroke-width="{_num(float(np.median(widths)))}"{opacity} '
             + " ".join(f"{key}={quoteattr(v)}" for key, v in extra.items())
             + "/>"
@@ -166,7 +161,7 @@ def animated_svg(frames: Sequence, durations_s: Sequence[float], *, title: str |
                     f'dur="{_num(total)}s" calcMode="discrete" repeatCount="{repeat}" fill="freeze"/>'
                 )
         lines.append(
-            f'<path {_ids_attr(tid, {})} d="{ds[0]}" stroke="{cs[0]}" stroke-width="{ws[0]}" stroke-opacity="{ops[0]}">'
+            f'<path id={quoteattr(tid)} d="{ds[0]}" stroke="{cs[0]}" stroke-width="{ws[0]}" stroke-opacity="{ops[0]}">'
         )
         lines += anim
         lines.append("</path>")

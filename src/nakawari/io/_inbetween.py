@@ -1,4 +1,23 @@
-"""The ``inbetween`` output folder: frames, SVGs, animations and ``inbetween.json``."""
+"""The ``inbetween`` output folder: frames, SVGs, animations and ``inbetween.json``.
+
+``nakawari inbetween A B -o OUT`` writes, each file atomically:
+
+* ``inbetween_01.png`` ... ``inbetween_NN.png``: the inbetweens (RGB, the keys' size);
+* ``inbetween_NN.svg``: the same frames as vector strokes, one ``<path>`` per stroke;
+* ``strokes_a.svg``, ``strokes_b.svg``: the keys as vector strokes (matched strokes share
+  their ``id`` and their number of vertices);
+* ``animation.gif``, ``animation.mp4``, ``animation.svg``: key A, the inbetweens, key B
+  (the GIF and MP4 show the keys' own images; the SVG their traced strokes);
+* ``inbetween.json`` (last): ``format`` ("nakawari.inbetween"), ``version``,
+  ``coordinates``, ``keys`` (path, sha256), ``size``, the options (``method``, ``preset``,
+  ``interp``, ``ease``, ``spacing``, ``unmatched_mode``, ``render``, ``fps``, ``on``),
+  ``frames`` (``png``, ``svg``, ``t`` of each inbetween), ``sequence`` (the drawing shown
+  at each video frame), ``stroke_pairs`` (pairs from the correspondence),
+  ``proximity_pairs`` ([A id, B id] of leftover strokes paired by the inbetweener) and
+  ``unmatched`` (``a``, ``b``: stroke ids with no partner).
+
+SVG coordinates are x = col, y = row (said in each file).
+"""
 
 from __future__ import annotations
 
