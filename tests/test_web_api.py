@@ -150,8 +150,10 @@ def test_a_changed_keyframe_is_reported_and_the_corrections_kept(project, keys, 
     cv2.circle(img, (300, 20), 8, (0, 0, 0), 2)  # a new closed area in a corner
     nio.write_png(b2, img)
     (tmp_path / "b.png").write_bytes(keys[1].read_bytes())
-    again = open_project(keys[0], b2, out)
+    said = []
+    again = open_project(keys[0], b2, out, warn=said.append)  # the ui command prints these on stderr
     st = client(again, out).get("/api/state").json()
+    assert said == [f"warning: {st['warnings'][0]}"]
     assert len(st["warnings"]) == 1 and "keyframe B" in st["warnings"][0] and "changed" in st["warnings"][0]
     assert st["corrections"]["forced"] == [[a0, b1]] and st["history"]["length"] == 0
 

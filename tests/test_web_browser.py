@@ -100,6 +100,8 @@ def test_correct_a_wrong_match_by_clicking_and_find_it_after_a_reload(served):
             page = browser.new_page(viewport={"width": 1400, "height": 860})
             page.on("pageerror", lambda e: errors.append(str(e)))
             page.on("console", lambda m: errors.append(m.text) if m.type == "error" else None)
+            other = browser.new_page(viewport={"width": 1200, "height": 800})  # a second tab
+            other.goto(url)
             page.goto(url)
             page.wait_for_selector('body[data-ready="1"]', timeout=15000)
             row = page.locator(f'#matches tbody tr[data-a="{a}"]')
@@ -128,6 +130,8 @@ def test_correct_a_wrong_match_by_clicking_and_find_it_after_a_reload(served):
             assert px("a", pa) == px("b", pb) and px("b", pw) != px("a", pa)
             page.keyboard.press("Escape")
             assert px("a", pa) == px("b", pb)
+            other.wait_for_selector(f'#matches tbody tr[data-a="{a}"][data-b="{right}"]', timeout=10000)  # it polls
+            other.close()
             forced = json.loads((out / nio.CORRESPONDENCE).read_text())["corrections"]["forced"]
             assert [a, right] in forced and [a, wrong] not in forced
 

@@ -300,3 +300,9 @@ def test_the_preview_has_both_keys_around_the_inbetweens(frames):
 def test_bad_preview_options_are_value_errors(frames, opts, message):
     with pytest.raises(ValueError, match=message):
         make(frames).preview(**opts)
+
+
+def test_another_preset_is_reported_like_a_changed_keyframe(frames):
+    s = make(frames, corrections={"forced": [[2, 3]]}, saved_frames=FRAMES, saved_preset="paper")
+    assert "the labeling preset changed from 'paper' to 'default'" in s.warnings[0]
+    assert s.state()["corrections"]["forced"] == [[2, 3]]

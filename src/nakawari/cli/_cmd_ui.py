@@ -43,9 +43,13 @@ def cmd_ui(args: argparse.Namespace) -> int:
     if not 0 <= args.port <= 65535:
         raise InputError(f"--port: expected 0..65535, got {args.port}")
     say = Progress(args.quiet)
+
+    def warn(message: str) -> None:  # even with --quiet
+        print(f"nakawari ui: {message}", file=sys.stderr, flush=True)
+
     sock = _bind(args.port)  # before any write: a busy port leaves no project folder behind
     try:
-        session = open_project(a, b, out, method=args.method, preset=args.preset, say=say)
+        session = open_project(a, b, out, method=args.method, preset=args.preset, say=say, warn=warn)
     except BaseException:
         sock.close()
         raise
@@ -86,8 +90,9 @@ def register(sub: argparse._SubParsersAction) -> None:
         description="Serve the correction UI on 127.0.0.1. Every change is saved to the project folder, "
         "which is a `nakawari match` output folder (plus ui_state.json).",
     )
-    p.add_argument("keyframes", nargs="*", metavar="A B", help="keyframes A and B (omit both to reopen the project given by -o)")
-    p.add_argument("-o", "--out", default=None,
+    p.add_argument("keyframes", nargs="*", metavar="KEYFRAME",
+                   help="keyframes A and B (omit both to reopen the project given by -o)")
+    p.add_argument("-o", "--out", default=None, metavar="PROJECT_DIR",
                    help="project folder (default: <A's folder>/<A stem>__<B stem>.nakawari)")
     p.add_argument("--port", type=int, default=0, help="port on 127.0.0.1 (default: a free one)")
     p.add_argument("--no-browser", action="store_true", help="do not open a browser, just print the URL")

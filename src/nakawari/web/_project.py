@@ -123,6 +123,7 @@ def open_project(
     method: str | None = None,
     preset: str | None = None,
     say: Callable[[str], None] = lambda _m: None,
+    warn: Callable[[str], None] = lambda _m: None,
     background: bool = True,
 ) -> Session:
     """Analyse the keyframes, restore the saved corrections and history, save once.
@@ -137,6 +138,8 @@ def open_project(
         Matcher and labeling preset; by default the project's, else the defaults.
     say : callable
         Progress messages.
+    warn : callable
+        Warnings: a changed keyframe, pictures that could not be written.
     background : bool
         Write areas.png and strokes.png from a worker thread (see :class:`FolderStore`).
 
@@ -182,10 +185,10 @@ def open_project(
         saved_frames=doc["frames"] if doc else None,
         saved_state=state,
         saved_preset=doc["preset"] if doc else None,
-        save=FolderStore(out, background=background, warn=say),
+        save=FolderStore(out, background=background, warn=warn),
     )
     for w in session.warnings:
-        say(f"warning: {w}")
+        warn(f"warning: {w}")
     session.save_now()
     return session
 

@@ -154,7 +154,8 @@ class Session:
     # -- opening --------------------------------------------------------------------
 
     def _sanitise(self, corr: dict[str, list]) -> Constraints:
-        return _constraints_from(corr, self.n_a, self.n_b, lambda _msg: None)
+        full = {k: corr.get(k, []) for k in ("forced", "forbidden", "unmatched_a", "unmatched_b")}
+        return _constraints_from(full, self.n_a, self.n_b, lambda _msg: None)
 
     def _restore(
         self, corr: dict[str, list] | None, saved_frames: dict, saved_state: dict | None, saved_preset: str | None
@@ -172,7 +173,7 @@ class Session:
         if saved_preset is not None and saved_preset != self.preset:
             reasons.append(f"the labeling preset changed from {saved_preset!r} to {self.preset!r}")
         if reasons:
-            kept, total = _n_items(self.base), _n_items(corr)
+            kept, total = _n_items(self.base), sum(len(v) for v in corr.values())
             self.warnings.append(
                 f"{'; '.join(reasons)}: kept {kept} of {total} correction(s) that still refer to "
                 "existing areas; the undo history was cleared"

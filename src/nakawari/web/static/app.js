@@ -157,7 +157,7 @@
       }
     }
     F.ctx.putImageData(F.out, 0, 0);
-    const ctx = overlay(F), r = Math.max(5, Math.min(F.w, F.h) / 60);
+    const ctx = overlay(F), r = Math.max(4, Math.min(F.w, F.h) / 110);
     for (const reg of F.regions) {   // low-confidence badges
       const pair = F.side === "a" ? S.T.pairOfA[reg.id] : S.T.pairOfB[reg.id];
       if (pair && pair.low && !reg.is_background) badge(ctx, reg.centroid, r, "#e67e22", "?");
@@ -206,7 +206,7 @@
       for (let i = 1; i < pts.length; i++) ctx.lineTo(pts[i][1], pts[i][0]);
       ctx.strokeStyle = colour; ctx.lineWidth = width; ctx.stroke();
     }
-    const octx = overlay(F), r = Math.max(5, Math.min(F.w, F.h) / 60);
+    const octx = overlay(F), r = Math.max(4, Math.min(F.w, F.h) / 110);
     for (const id of hl[F.side]) ring(F, octx, id, r);
   }
   function paint() {
