@@ -30,6 +30,7 @@ from scipy.sparse import csgraph
 from . import _cv
 
 __all__ = [
+    "DARK",
     "PRESETS",
     "LabelParams",
     "Labeling",
@@ -190,14 +191,29 @@ def estimate_line_width(line: np.ndarray) -> float:
     return float(max(1.0, np.round(2.0 * np.median(vals) - 1.0, 1)))
 
 
+#: Pixels with every channel below this are always line pixels, whatever their hue.
+DARK = 96
+
+
 def line_mask(image: np.ndarray, params: LabelParams) -> tuple[np.ndarray, float]:
     """Binarize a keyframe into line pixels, with the median scaled to the line width.
+
+    With ``channel="darkest"``, a pixel whose darkest channel is below the threshold is a
+    line pixel when it is dark (every channel below :data:`DARK`) or when it belongs to a thin
+    structure: coloured lines are thin, the fills of an already coloured keyframe are not,
+    and a morphological opening with a disc of twice the line width tells them apart.
 
     Returns the boolean mask and the estimated line width.
     """
     gray = _gray(image, params.channel)
+    colour = params.channel == "darkest" and image.ndim == 3
+    dark = image.max(axis=2) < DARK if colour else None
     if params.median == "auto":
-        width = estimate_line_width(gray < params.threshold)
+        raw = gray < params.threshold
+        # estimate the width on the black lines when there are enough of them: the fills
+        # of a coloured keyframe would pass for very wide lines
+        base = dark if dark is not None and dark.sum() > 0.2 * raw.sum() else raw
+        width = estimate_line_width(base)
         k = int(min(5, max(1, width)))
         k = k if k % 2 == 1 else k - 1
     else:
@@ -207,6 +223,16 @@ def line_mask(image: np.ndarray, params: LabelParams) -> tuple[np.ndarray, float
     line = gray < params.threshold
     if params.median != "auto":
         width = estimate_line_width(line)
+    if colour:
+        coloured = line & ~dark
+        if coloured.any():
+            r = max(2, int(round(2 * width)))
+            disc = cv2.getStructuringElement(cv2.MORPH_ELLIPSE, (2 * r + 1, 2 * r + 1))
+            fill = cv2.morphologyEx(coloured.astype(np.uint8), cv2.MORPH_OPEN, disc) > 0
+            if fill.any():
+                # grow the fills back over their own anti-aliased rims, not over lines
+                fill = cv2.dilate(fill.astype(np.uint8), np.ones((3, 3), np.uint8)) > 0
+                line = line & ~(fill & coloured)
     return line, width
 
 

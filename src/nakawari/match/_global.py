@@ -69,6 +69,8 @@ class MotionParams:
     context_weight : float
         Bonus for a pair (i, j) per unit share of i's boundary whose neighbours are
         matched to neighbours of j (the connection cue of the paper, made global).
+    contour_weight : float
+        Bonus per unit of outline agreement after the motion (see ``_contour_agreement``).
     """
 
     sigma_position: float = 1.0
@@ -80,6 +82,7 @@ class MotionParams:
     no_match_cost: float = 10.0
     iterations: int = 3
     context_weight: float = 4.0
+    contour_weight: float = 4.0
 
     def __post_init__(self) -> None:
         for name in ("sigma_position", "sigma_size", "sigma_shape", "sigma_colour", "no_match_cost"):
@@ -119,6 +122,7 @@ class MotionFeatures:
     radius_a: np.ndarray
     radius_b: np.ndarray
     overlap_b: np.ndarray
+    contour: np.ndarray
     colour_close: np.ndarray
     neighbours_a: tuple[tuple[np.ndarray, np.ndarray], ...]
     neighbours_b: tuple[tuple[np.ndarray, np.ndarray], ...]
@@ -287,6 +291,9 @@ def motion_features(
     )
     empty = np.bincount(ids, minlength=la.n + 1)[1:] == 0
     flow_centroids[empty] = _apply(motion, la.centroids)[empty]
+    agreement = _contour_agreement(la, lb, m_xy, flow, width=max(la.line_width, lb.line_width))
+    unary = unary - params.contour_weight * agreement
+    unary[bg_a - 1, bg_b - 1] = -_BIG / 1e3
     return MotionFeatures(
         motion=motion,
         unary=unary,
@@ -295,6 +302,7 @@ def motion_features(
         radius_a=np.sqrt(la.areas.astype(np.float64)) * scale_factor,
         radius_b=np.sqrt(lb.areas.astype(np.float64)),
         overlap_b=overlap_b,
+        contour=agreement,
         colour_close=colour < 2.0 * params.sigma_colour,
         neighbours_a=_neighbours(la),
         neighbours_b=_neighbours(lb),
@@ -310,6 +318,53 @@ def motion_features(
         labels_b=lb.labels,
         pixel_weight=float(step * step),
     )
+
+
+def _boundary(lab: np.ndarray) -> np.ndarray:
+    """Pixels with a 4-neighbour of another label."""
+    b = np.zeros(lab.shape, bool)
+    dv = lab[1:, :] != lab[:-1, :]
+    dh = lab[:, 1:] != lab[:, :-1]
+    b[1:, :] |= dv
+    b[:-1, :] |= dv
+    b[:, 1:] |= dh
+    b[:, :-1] |= dh
+    return b
+
+
+def _contour_agreement(
+    la: Labeling, lb: Labeling, m_xy: np.ndarray, flow: np.ndarray, *, width: float
+) -> np.ndarray:
+    """(n_a, n_b) how well the outlines of two areas coincide after the motion.
+
+    A's filled label map is moved into B by the global motion and the optical flow; a
+    boundary pixel of area j of B is explained by area i when it lies in i after the move
+    and within ``1.5 * width + 1`` px of a moved boundary, and vice versa. The score is the
+    mean of the two explained shares. The pieces of an area split by an occluder share
+    most of their outline with it; the occluder shares almost none.
+    """
+    hb, wb = lb.filled.shape
+    moved = cv2.warpAffine(la.filled.astype(np.float32), m_xy, (wb, hb), flags=cv2.INTER_NEAREST, borderValue=0)
+    grid_c, grid_r = np.meshgrid(np.arange(wb, dtype=np.float32), np.arange(hb, dtype=np.float32))
+    back_c = grid_c - flow[:, :, 1]
+    back_r = grid_r - flow[:, :, 0]
+    moved = cv2.remap(moved, back_c, back_r, interpolation=cv2.INTER_NEAREST, borderValue=0).astype(np.int64)
+    fb = lb.filled.astype(np.int64)
+    edge_a = _boundary(moved) & (moved > 0)
+    edge_b = _boundary(fb)
+    tol = 1.5 * width + 1.0
+    near_a = cv2.distanceTransform((~edge_a).astype(np.uint8), cv2.DIST_L2, 3) <= tol
+    near_b = cv2.distanceTransform((~edge_b).astype(np.uint8), cv2.DIST_L2, 3) <= tol
+    n_a, n_b = la.n, lb.n
+    size = (n_a + 1) * (n_b + 1)
+    key = moved * (n_b + 1) + fb
+    on_b = np.bincount(key[edge_b & near_a], minlength=size).reshape(n_a + 1, n_b + 1)
+    on_a = np.bincount(key[edge_a & near_b], minlength=size).reshape(n_a + 1, n_b + 1)
+    len_b = np.bincount(fb[edge_b], minlength=n_b + 1).astype(np.float64)
+    len_a = np.bincount(moved[edge_a], minlength=n_a + 1).astype(np.float64)
+    share_b = on_b / np.maximum(len_b[None, :], 1)
+    share_a = on_a / np.maximum(len_a[:, None], 1)
+    return (0.5 * (share_a + share_b))[1:, 1:]
 
 
 def _flow(labels_a_in_b: np.ndarray, labels_b: np.ndarray) -> np.ndarray:
@@ -469,18 +524,36 @@ def _many_to_one(
     blocked: np.ndarray,
     params: MotionParams,
 ) -> list[tuple[int, int]]:
-    """Pair leftover areas of B with the area of A that covers them (split by occlusion)."""
+    """Pair each area left without a partner with its cheapest candidate, when that costs
+    less than leaving it unmatched and the evidence says it is a piece of the same area:
+    their outlines agree (a quarter or more, see ``_contour_agreement``), and it lies
+    beside the candidate's partner (an area cut in two by a line in one frame only), or
+    the candidate, moved by the global motion, covers at least half of it (an area split
+    in two by an occluder)."""
     matched_a = {i for i, _ in pairs}
     matched_b = {j for _, j in pairs}
+    partner_of_a = dict(pairs)
+    partner_of_b = {j: i for i, j in pairs}
+    adj_a = mf.boundary_share_a
+    adj_b = mf.adjacent_b
+    c = np.where(blocked, _BIG, cost)
+    c[:, ~free_b] = _BIG
+    c[~free_a, :] = _BIG
     extra = []
     for j in np.flatnonzero(free_b):
         if j in matched_b or j == mf.background_b - 1:
             continue
-        cover = mf.overlap_b[:, j].copy()
-        cover[~mf.colour_close[:, j] | blocked[:, j]] = 0
-        cover[mf.background_a - 1] = 0
-        i = int(np.argmax(cover))
-        if cover[i] >= 0.5 and i in matched_a and cost[i, j] < 2 * params.no_match_cost:
+        i = int(np.argmin(c[:, j]))
+        sibling = partner_of_a.get(i)
+        beside = sibling is not None and adj_b[sibling, j] > 0
+        if c[i, j] < params.no_match_cost and i != mf.background_a - 1 and mf.contour[i, j] >= 0.25 and (beside or mf.overlap_b[i, j] >= 0.5):
             extra.append((i, int(j)))
-    del free_a
+    for i in np.flatnonzero(free_a):
+        if i in matched_a or i == mf.background_a - 1:
+            continue
+        j = int(np.argmin(c[i, :]))
+        sibling = partner_of_b.get(j)
+        beside = sibling is not None and adj_a[sibling, i] > 0
+        if c[i, j] < params.no_match_cost and j != mf.background_b - 1 and mf.contour[i, j] >= 0.25 and beside:
+            extra.append((int(i), j))
     return extra
