@@ -129,3 +129,17 @@ def test_allowed_variants_are_handled(tmp_path):
         assert len(doc["regions"]["b"]) == 6, name
         assert len(doc["region_matches"]) == 6, name
     assert (read_image(tmp_path / "rgba.png") == base).all()
+
+
+@pytest.mark.parametrize("bad", [[[1, "x"]], [[1]], "nope", [[True, 2]]])
+def test_malformed_saved_corrections_are_one_line_errors(pair, tmp_path, capsys, bad):
+    out = tmp_path / "out"
+    assert run("match", *pair, "-o", out, "-q") == 0
+    doc = json.loads((out / "correspondence.json").read_text())
+    doc["corrections"]["forced"] = bad
+    (out / "correspondence.json").write_text(json.dumps(doc))
+    before = (out / "correspondence.json").read_bytes()
+    assert run("match", *pair, "-o", out, "-q") == 2
+    err = capsys.readouterr().err.strip().splitlines()
+    assert len(err) == 1 and "corrections.forced: expected a list of [a, b] pairs" in err[0]
+    assert (out / "correspondence.json").read_bytes() == before

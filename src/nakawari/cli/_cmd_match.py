@@ -12,29 +12,13 @@ __all__ = ["register"]
 
 
 def _constraints_from(corr: dict, n_a: int, n_b: int, say: Callable[[str], None]):
+    """Deprecated alias of :meth:`nakawari.match.Constraints.from_corrections`."""
     from ..match import Constraints
 
-    def ok_pair(p: list) -> bool:
-        return len(p) == 2 and 1 <= int(p[0]) <= n_a and 1 <= int(p[1]) <= n_b
-
-    forced_raw = [tuple(int(x) for x in p) for p in corr["forced"] if ok_pair(p)]
-    forced, seen_a, seen_b = [], set(), set()
-    for a, b in reversed(forced_raw):  # a later correction of the same area wins
-        if a not in seen_a and b not in seen_b:
-            forced.append((a, b))
-            seen_a.add(a)
-            seen_b.add(b)
-    forced.reverse()
-    dropped = len(corr["forced"]) - len(forced)
-    c = Constraints(
-        forced=tuple(forced),
-        forbidden=tuple(tuple(int(x) for x in p) for p in corr["forbidden"] if ok_pair(p)),
-        unmatched_a=tuple(int(k) for k in corr["unmatched_a"] if 1 <= int(k) <= n_a),
-        unmatched_b=tuple(int(k) for k in corr["unmatched_b"] if 1 <= int(k) <= n_b),
-    )
-    if dropped:
-        say(f"warning: {dropped} saved correction(s) no longer apply and were dropped")
-    return c
+    constraints, warnings = Constraints.from_corrections(corr, n_a, n_b)
+    for w in warnings:
+        say(f"warning: {w}")
+    return constraints
 
 
 def cmd_match(args: argparse.Namespace) -> int:

@@ -158,10 +158,26 @@ def read_corrections(out_dir: str | os.PathLike[str], *, sha_a: str, sha_b: str)
         return empty, []
     try:
         doc = json.loads(path.read_text(encoding="utf-8"))
-        corr = doc.get("corrections", {})
-        result = {k: [list(x) if isinstance(x, list) else int(x) for x in corr.get(k, [])] for k in empty}
-    except (json.JSONDecodeError, AttributeError, TypeError, ValueError) as err:
+    except (OSError, UnicodeDecodeError, json.JSONDecodeError) as err:
         raise InputError(f"{path}: not a valid correspondence file ({err})") from None
+    corr = doc.get("corrections", {}) if isinstance(doc, dict) else None
+    if not isinstance(corr, dict):
+        raise InputError(f"{path}: corrections: expected an object, got {type(corr).__name__}")
+
+    def is_id(x: Any) -> bool:
+        return isinstance(x, int) and not isinstance(x, bool) and x >= 1
+
+    result: dict[str, Any] = {}
+    for key in empty:
+        items = corr.get(key, [])
+        pairs = key in ("forced", "forbidden")
+        if not isinstance(items, list) or not all(
+            (isinstance(x, list) and len(x) == 2 and all(is_id(v) for v in x)) if pairs else is_id(x)
+            for x in items
+        ):
+            what = "a list of [a, b] pairs of area ids" if pairs else "a list of area ids"
+            raise InputError(f"{path}: corrections.{key}: expected {what}, got {json.dumps(items)[:80]}")
+        result[key] = [list(x) for x in items] if pairs else list(items)
     warnings = []
     for side, sha in (("a", sha_a), ("b", sha_b)):
         old = doc.get("frames", {}).get(side, {}).get("sha256")

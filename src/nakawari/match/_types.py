@@ -28,6 +28,44 @@ class Constraints:
     unmatched_a: tuple[int, ...] = ()
     unmatched_b: tuple[int, ...] = ()
 
+    @classmethod
+    def from_corrections(
+        cls, corrections: dict, n_a: int, n_b: int
+    ) -> tuple["Constraints", list[str]]:
+        """Constraints from a saved ``corrections`` object (see docs/format.md).
+
+        Corrections that refer to areas that no longer exist (a keyframe changed) are
+        dropped, and so is the earlier of two forced pairs that share an area (the later
+        correction wins). Returns the constraints and a list of warnings.
+
+        >>> c, w = Constraints.from_corrections(
+        ...     {"forced": [[1, 2], [1, 3], [9, 9]], "forbidden": [], "unmatched_a": [2],
+        ...      "unmatched_b": []}, 3, 3)
+        >>> c.forced, c.unmatched_a, len(w)
+        (((1, 3),), (2,), 1)
+        """
+
+        def ok_pair(p: list) -> bool:
+            return 1 <= int(p[0]) <= n_a and 1 <= int(p[1]) <= n_b
+
+        forced_in = [(int(p[0]), int(p[1])) for p in corrections.get("forced", []) if ok_pair(p)]
+        forced: list[tuple[int, int]] = []
+        seen_a: set[int] = set()
+        seen_b: set[int] = set()
+        for a, b in reversed(forced_in):
+            if a not in seen_a and b not in seen_b:
+                forced.append((a, b))
+                seen_a.add(a)
+                seen_b.add(b)
+        forced.reverse()
+        forbidden = [(int(p[0]), int(p[1])) for p in corrections.get("forbidden", []) if ok_pair(p)]
+        un_a = [int(k) for k in corrections.get("unmatched_a", []) if 1 <= int(k) <= n_a]
+        un_b = [int(k) for k in corrections.get("unmatched_b", []) if 1 <= int(k) <= n_b]
+        total = sum(len(corrections.get(k, [])) for k in ("forced", "forbidden", "unmatched_a", "unmatched_b"))
+        dropped = total - len(forced) - len(forbidden) - len(un_a) - len(un_b)
+        warnings = [f"{dropped} saved correction(s) no longer apply and were dropped"] if dropped else []
+        return cls(tuple(forced), tuple(forbidden), tuple(un_a), tuple(un_b)), warnings
+
     def validate(self, n_a: int, n_b: int) -> None:
         """Raise ValueError naming the first constraint that refers to a missing area."""
         for name, pairs in (("forced", self.forced), ("forbidden", self.forbidden)):
