@@ -466,8 +466,10 @@ def motion_match(
     Returns
     -------
     Matching
-        Scores are ``exp(-cost / 4)`` in (0, 1]. An area that appears in two pairs is a
-        many-to-one match.
+        Scores are confidences in [0, 1]: ``1 - exp(-margin / 2)``, where the margin is
+        how much cheaper the pair is than the best alternative for either of its areas
+        (another partner, or no match); 1 for a pair the user forced. An area that appears
+        in two pairs is a many-to-one match.
     """
     constraints.validate(la.n, lb.n)
     n_a, n_b = la.n, lb.n
@@ -503,7 +505,7 @@ def motion_match(
         pairs = new
     pairs = pairs + _many_to_one(mf, pairs, cost, free_a, free_b, blocked, params)
     user = [k < len(forced) for k in range(len(pairs))]
-    scores = [1.0 if u else float(np.exp(-max(cost[i, j], 0.0) / 4.0)) for (i, j), u in zip(pairs, user)]
+    scores = [1.0 if u else _confidence(cost, i, j, params.no_match_cost) for (i, j), u in zip(pairs, user)]
     order = sorted(range(len(pairs)), key=lambda k: pairs[k])
     return Matching(
         pairs=np.array([[pairs[k][0] + 1, pairs[k][1] + 1] for k in order], np.int64).reshape(-1, 2),
@@ -513,6 +515,15 @@ def motion_match(
         n_b=n_b,
         method="motion",
     )
+
+
+def _confidence(cost: np.ndarray, i: int, j: int, no_match: float) -> float:
+    """``1 - exp(-margin / 2)``: how much cheaper the pair is than the best alternative
+    for either of its areas (another partner, or no match)."""
+    row = np.delete(cost[i], j)
+    col = np.delete(cost[:, j], i)
+    alt = min(no_match, row.min() if len(row) else np.inf, col.min() if len(col) else np.inf)
+    return float(1.0 - np.exp(-max(alt - cost[i, j], 0.0) / 2.0))
 
 
 def _many_to_one(
