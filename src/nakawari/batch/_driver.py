@@ -45,7 +45,6 @@ class BatchPlan:
                 b=str(self.keys_dir / p.b),
                 folder=str(self.out / p.name),
                 options=self.options,
-                key_names=(p.a, p.b),
             )
             for p in self.pairs
             if self.reasons[p.name] is not None
@@ -110,7 +109,7 @@ def prepare_batch(
         p.name: stale_reason(target / p.name, key_sha={"a": key_sha[p.a], "b": key_sha[p.b]}, options=doc)
         for p in pairs
     }
-    return BatchPlan(keys, target, pairs, options, key_sha, reasons, None if pairs_file is None else str(pairs_file))
+    return BatchPlan(keys, target, pairs, options, key_sha, reasons, None if pairs_file is None else str(Path(pairs_file).resolve()))
 
 
 def report_document(plan: BatchPlan, results: dict[str, PairResult], *, sequence: dict[str, Any] | None, finished: bool) -> dict[str, Any]:

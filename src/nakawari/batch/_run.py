@@ -97,7 +97,6 @@ class PairJob:
     b: str
     folder: str
     options: PairOptions
-    key_names: tuple[str, str] = ("", "")
 
 
 @dataclass(frozen=True)
@@ -224,10 +223,9 @@ def _write_pair(job: PairJob, warnings: list[str]) -> tuple[str, ...]:
     write_inbetween_outputs(folder, files, ib_manifest)
     written = [nio.CORRESPONDENCE, *(f"labels_{s}.png" for s in labels), *pictures, *files, INBETWEEN_MANIFEST]
     outputs = {name: nio.file_sha256(folder / name) for name in written}
-    names = job.key_names if all(job.key_names) else (Path(job.a).name, Path(job.b).name)
     manifest = manifest_document(
         pair=job.name,
-        keys={s: {"name": n, "sha256": sha[s]} for s, n in zip(("a", "b"), names)},
+        keys={s: {"name": Path(p).name, "sha256": sha[s]} for s, p in (("a", job.a), ("b", job.b))},
         options=job.options.document(),
         corrections=corrections_sha256(doc["corrections"]),
         frames=frames,

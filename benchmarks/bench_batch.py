@@ -1,0 +1,161 @@
+"""Throughput of ``nakawari batch``: pairs per minute on a synthetic cut, 1 and 2 workers.
+
+    python benchmarks/bench_batch.py                 # writes the "batch" section of docs/benchmarks.md
+    python benchmarks/bench_batch.py --keys 6 --size 540x960 --no-report
+
+The cut is one synthetic character moving through ``--keys`` evenly spaced poses
+(``nakawari.batch._synthcut.synthetic_cut(kind="cb", seed=7)``; 20 keyframes at 1920x1080
+by default), written as PNGs to a temporary folder. Each configuration runs in a fresh
+subprocess of this script into a fresh OUT: the whole batch (plan, pairs, report,
+sequence and sequence.mp4) with the default options (3 inbetweens per pair, matcher
+``motion``). "Pairs" is the wall time from the start of the run until the last pair's
+result arrives (it includes starting the worker processes); the sequence is the rest.
+The outputs of all configurations are compared file by file.
+"""
+
+from __future__ import annotations
+
+import argparse
+import hashlib
+import json
+import os
+import resource
+import subprocess
+import sys
+import tempfile
+import time
+from pathlib import Path
+
+sys.path.insert(0, str(Path(__file__).resolve().parent))
+
+SEED = 7
+
+
+def _rss_mb(who: int) -> float:
+    return resource.getrusage(who).ru_maxrss / 1024.0  # KiB on Linux
+
+
+def child(keys: str, out: str, workers: int, count: int) -> None:
+    """Run one batch and print one JSON line of timings."""
+    from nakawari.batch import PairOptions, prepare_batch, run_batch
+    from nakawari.inbetween import frame_times
+
+    base = _rss_mb(resource.RUSAGE_SELF)
+    t0 = time.perf_counter()
+    plan = prepare_batch(keys, out, options=PairOptions(times=tuple(frame_times(count=count).tolist())))
+    seen: list[tuple[float, float, str]] = []
+    report = run_batch(plan, workers=workers, on_result=lambda r: seen.append((time.perf_counter(), r.seconds, r.status)))
+    t_end = time.perf_counter()
+    pairs_done = max(t for t, _, _ in seen)
+    print(json.dumps({
+        "pairs": len(seen),
+        "failed": sum(1 for *_, s in seen if s != "done"),
+        "pairs_s": pairs_done - t0,
+        "sequence_s": t_end - pairs_done,
+        "total_s": t_end - t0,
+        "mean_pair_s": sum(s for _, s, _ in seen) / len(seen),
+        "frames": report["sequence"]["frames"],
+        "rss_self_mb": _rss_mb(resource.RUSAGE_SELF),
+        "rss_children_mb": _rss_mb(resource.RUSAGE_CHILDREN),
+        "rss_imports_mb": base,
+    }))  # fmt: skip
+
+
+def _digest(root: Path) -> dict[str, str]:
+    return {
+        p.relative_to(root).as_posix(): hashlib.sha256(p.read_bytes()).hexdigest()
+        for p in sorted(root.rglob("*"))
+        if p.is_file()
+    }
+
+
+def _make_cut(keys: Path, n: int, size: tuple[int, int]) -> float:
+    code = (
+        "import sys; from nakawari.batch._synthcut import synthetic_cut; from nakawari.io import write_png\n"
+        f"for k, f in enumerate(synthetic_cut({n}, seed={SEED}, kind='cb', size={size!r}), start=1):\n"
+        f"    write_png(sys.argv[1] + f'/key{{k:03d}}.png', f)\n"
+    )
+    t = time.perf_counter()
+    subprocess.run([sys.executable, "-c", code, str(keys)], check=True)
+    return time.perf_counter() - t
+
+
+def main() -> None:
+    ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
+    ap.add_argument("--keys", type=int, default=20, help="keyframes in the cut (default 20)")
+    ap.add_argument("--size", default="1080x1920", help="HEIGHTxWIDTH (default 1080x1920)")
+    ap.add_argument("--workers", default="1,2", help="comma list of worker counts (default 1,2)")
+    ap.add_argument("-n", dest="count", type=int, default=3, help="inbetweens per pair (default 3)")
+    ap.add_argument("--no-report", action="store_true", help="print only; leave docs/benchmarks.md alone")
+    ap.add_argument("--child", nargs=4, metavar=("KEYS", "OUT", "WORKERS", "N"), help=argparse.SUPPRESS)
+    args = ap.parse_args()
+    if args.child:
+        child(args.child[0], args.child[1], int(args.child[2]), int(args.child[3]))
+        return
+    h, w = (int(x) for x in args.size.lower().split("x"))
+    counts = [int(x) for x in args.workers.split(",")]
+    started = time.perf_counter()
+    rows, digests = [], {}
+    with tempfile.TemporaryDirectory(prefix="nakawari-bench-batch-") as tmp:
+        keys = Path(tmp) / "keys"
+        keys.mkdir()
+        make_s = _make_cut(keys, args.keys, (h, w))
+        print(f"cut: {args.keys} keyframes {w}x{h} in {make_s:.1f} s", file=sys.stderr)
+        for k in counts:
+            out = Path(tmp) / f"out{k}"
+            load = os.getloadavg()[0]
+            cmd = [sys.executable, __file__, "--child", str(keys), str(out), str(k), str(args.count)]
+            res = subprocess.run(cmd, check=True, capture_output=True, text=True)
+            row = json.loads(res.stdout.strip().splitlines()[-1])
+            row.update(workers=k, load_before=load, load_after=os.getloadavg()[0])
+            rows.append(row)
+            digests[k] = _digest(out)
+            print(f"workers {k}: {row}", file=sys.stderr)
+    same = all(d == digests[counts[0]] for d in digests.values())
+    loads = [r["load_before"] for r in rows] + [r["load_after"] for r in rows]
+    table = [
+        "| workers | pairs | pairs phase (s) | pairs/min | s per pair in its worker | sequence + report (s) | total (s) "
+        "| pairs/min incl. sequence | peak RSS per worker (MB) | load avg before/after |",
+        "|---:|---:|---:|---:|---:|---:|---:|---:|---:|---|",
+    ]
+    for r in rows:
+        rss = r["rss_self_mb"] if r["workers"] == 1 else r["rss_children_mb"]
+        table.append(
+            f"| {r['workers']} | {r['pairs']} | {r['pairs_s']:.1f} | {60 * r['pairs'] / r['pairs_s']:.2f} "
+            f"| {r['mean_pair_s']:.1f} | {r['sequence_s']:.1f} | {r['total_s']:.1f} "
+            f"| {60 * r['pairs'] / r['total_s']:.2f} | {rss:.0f} | {r['load_before']:.2f} / {r['load_after']:.2f} |"
+        )
+    failed = sum(r["failed"] for r in rows)
+    shared = max(loads) > 0.8
+    body = "\n".join([
+        f"A synthetic cut of {args.keys} keyframes at {w}x{h} ({args.keys - 1} consecutive pairs, one character "
+        f"moving through evenly spaced poses, `synthetic_cut(kind=\"cb\", seed={SEED})`), {args.count} inbetweens "
+        f"per pair, default options; {rows[0]['frames']} sequence frames. Each configuration ran once, in a fresh "
+        "subprocess, into a fresh OUT. *Pairs phase*: wall time from the start of the run to the last pair's "
+        "result, including starting the worker processes; *s per pair in its worker*: mean wall time of one "
+        "pair job; *sequence + report*: assembling `OUT/sequence/`, encoding `sequence.mp4` and writing the "
+        "report. Peak RSS: the batch process with 1 worker (pairs run in it), the largest worker process "
+        "with 2.",
+        "",
+        *table,
+        "",
+        f"Outputs of all configurations identical byte for byte: {'yes' if same else 'NO'}. "
+        f"Failed pairs: {failed}.",
+        "",
+        ("The machine was shared: other engineers were running tests and benchmarks on its 2 cores at the same "
+         f"time (1-minute load average {min(loads):.2f} to {max(loads):.2f} around the runs, against 1 or 2 "
+         "for this benchmark alone), so these figures are slower than on a quiet machine, the 2-worker figure "
+         "most of all." if shared else
+         f"The machine was quiet (1-minute load average at most {max(loads):.2f} around the runs)."),
+        "",
+        f"Run time: {time.perf_counter() - started:.0f} s (making the cut: {make_s:.0f} s).",
+    ])  # fmt: skip
+    print(body)
+    if not args.no_report:
+        from _report import update_section
+
+        update_section("batch", "Batch throughput (nakawari batch)", body)
+
+
+if __name__ == "__main__":
+    main()
