@@ -156,3 +156,17 @@ def test_bad_input_fails_cleanly(keys, tmp_path, capsys):
         err = capsys.readouterr().err.strip().splitlines()
         assert len(err) == 1 and message in err[0], err
         assert not out.exists()
+
+
+def test_saved_corrections_are_honoured(keys, run, tmp_path):
+    out = tmp_path / "corrected"
+    assert main(["match", str(keys[0]), str(keys[1]), "-o", str(out), "-q"]) == 0
+    doc = json.loads((out / "correspondence.json").read_text())
+    area = next(r["a"] for r in doc["region_matches"] if r["a"] != 1)
+    doc["corrections"]["unmatched_a"] = [area]
+    (out / "correspondence.json").write_text(json.dumps(doc))
+    assert main(["inbetween", str(keys[0]), str(keys[1]), "-o", str(out), "-n", "3", "-q"]) == 0
+    bounding = {s["id"] for s in doc["strokes"]["a"] if area in s["regions"]}
+    manifest = json.loads((out / "inbetween.json").read_text())
+    before = json.loads((run / "inbetween.json").read_text())
+    assert bounding & set(manifest["unmatched"]["a"]) - set(before["unmatched"]["a"])

@@ -67,8 +67,8 @@ def cmd_inbetween(args: argparse.Namespace) -> int:
     from ..export._animation import encode_gif, encode_mp4
     from ..export._svg import COORDINATES_NOTE, animated_svg, frame_svg
     from ..io._inbetween import INBETWEEN_MANIFEST, write_inbetween_outputs
+    from ..match import Constraints
     from ..pipeline import analyse_frame, correspond, pair_of
-    from ._cmd_match import _constraints_from
 
     opts = _options(args)
     say = Progress(args.quiet)
@@ -92,7 +92,9 @@ def cmd_inbetween(args: argparse.Namespace) -> int:
     corr, warnings = nio.read_corrections(out, sha_a=sha["a"], sha_b=sha["b"])
     for w in warnings:
         say(f"warning: {w}")
-    constraints = _constraints_from(corr, fa.labeling.n, fb.labeling.n, say)
+    constraints, dropped = Constraints.from_corrections(corr, fa.labeling.n, fb.labeling.n)
+    for w in dropped:
+        say(f"warning: {w}")
     if constraints.forced or constraints.forbidden or constraints.unmatched_a or constraints.unmatched_b:
         say(f"honouring the corrections saved in {out / nio.CORRESPONDENCE}")
     result = correspond(fa, fb, method=opts["method"], constraints=constraints, features=pair_of(fa, fb))
