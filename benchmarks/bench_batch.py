@@ -46,14 +46,15 @@ def child(keys: str, out: str, workers: int, count: int) -> None:
     seen: list[tuple[float, float, str]] = []
     report = run_batch(plan, workers=workers, on_result=lambda r: seen.append((time.perf_counter(), r.seconds, r.status)))
     t_end = time.perf_counter()
-    pairs_done = max(t for t, _, _ in seen)
+    pairs_done = max((t for t, _, _ in seen), default=t0)
     print(json.dumps({
         "pairs": len(seen),
         "failed": sum(1 for *_, s in seen if s != "done"),
         "pairs_s": pairs_done - t0,
         "sequence_s": t_end - pairs_done,
         "total_s": t_end - t0,
-        "mean_pair_s": sum(s for _, s, _ in seen) / len(seen),
+        "mean_pair_s": sum(s for _, s, _ in seen) / max(1, len(seen)),
+        "skipped": report["summary"]["skipped"],
         "frames": report["sequence"]["frames"],
         "rss_self_mb": _rss_mb(resource.RUSAGE_SELF),
         "rss_children_mb": _rss_mb(resource.RUSAGE_CHILDREN),
@@ -111,6 +112,11 @@ def main() -> None:
             rows.append(row)
             digests[k] = _digest(out)
             print(f"workers {k}: {row}", file=sys.stderr)
+        out = Path(tmp) / f"out{counts[0]}"
+        size_mb = sum(p.stat().st_size for p in out.rglob("*") if p.is_file()) / 1e6
+        cmd = [sys.executable, __file__, "--child", str(keys), str(out), "1", str(args.count)]
+        rerun = json.loads(subprocess.run(cmd, check=True, capture_output=True, text=True).stdout.strip().splitlines()[-1])
+        print(f"rerun: {rerun}", file=sys.stderr)
     same = all(d == digests[counts[0]] for d in digests.values())
     loads = [r["load_before"] for r in rows] + [r["load_after"] for r in rows]
     table = [
@@ -140,7 +146,9 @@ def main() -> None:
         *table,
         "",
         f"Outputs of all configurations identical byte for byte: {'yes' if same else 'NO'}. "
-        f"Failed pairs: {failed}.",
+        f"Failed pairs: {failed}. OUT holds {size_mb:.0f} MB ({size_mb / rows[0]['pairs']:.1f} MB per pair, "
+        "sequence included). A rerun on the finished OUT (every pair complete: keyframes, options, corrections "
+        f"and every output file hashed again) skipped {rerun['skipped']} pairs and took {rerun['total_s']:.1f} s.",
         "",
         ("The machine was shared: other engineers were running tests and benchmarks on its 2 cores at the same "
          f"time (1-minute load average {min(loads):.2f} to {max(loads):.2f} around the runs, against 1 or 2 "
