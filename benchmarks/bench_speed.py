@@ -5,10 +5,11 @@
 
 Test frames are synthetic Voronoi sheets (``nakawari.synth.generate_many_areas``): ~250
 areas at 960x540, 1920x1080 and 3840x2160 (line width 3 px at 1080 lines, scaled with
-the height, at least 2 px), and 50 to 1,000 areas at 1920x1080. The frames are written to
-a temporary folder and every measurement runs in a fresh subprocess, so its peak
-resident memory (``resource.getrusage(RUSAGE_SELF).ru_maxrss``) belongs to that run
-alone. The same subprocess times the reference operations a reader needs to judge the
+the height, at least 2 px), and 50 to 1,000 areas at 1920x1080. The frames are made by a
+subprocess and written to a temporary folder; every measurement runs in a fresh
+subprocess of this small parent, so its peak resident memory
+(``resource.getrusage(RUSAGE_SELF).ru_maxrss``, which on Linux starts at the parent's
+resident size) belongs to that run alone. The same subprocess times the reference operations a reader needs to judge the
 figures: reading both images, one plain AKAZE detect+compute, one
 ``cv2.connectedComponents``.
 """
@@ -114,16 +115,26 @@ def run_child(folder: Path, repeat: int) -> dict:
     return out
 
 
-def frames(folder: Path, n_areas: int, size: tuple[int, int]) -> Path:
+def make_frames(folder: str, n_areas: int, height: int, width: int) -> None:
+    """Write folder/a.png and folder/b.png (run in its own subprocess, see :func:`frames`)."""
     from nakawari import io as nio
     from nakawari.synth import generate_many_areas
 
-    width = max(2.0, 3.0 * size[0] / 1080)
-    case = generate_many_areas(n_areas, seed=0, size=size, line_width=width)
+    size = (height, width)
+    case = generate_many_areas(n_areas, seed=0, size=size, line_width=max(2.0, 3.0 * height / 1080))
+    nio.write_png(Path(folder) / "a.png", case.a)
+    nio.write_png(Path(folder) / "b.png", case.b)
+
+
+def frames(folder: Path, n_areas: int, size: tuple[int, int]) -> Path:
+    """Test frames made in a subprocess, so this process stays small: on Linux a child's
+    ``ru_maxrss`` starts at its parent's resident size."""
     d = folder / f"{n_areas}_{size[0]}x{size[1]}"
     d.mkdir()
-    nio.write_png(d / "a.png", case.a)
-    nio.write_png(d / "b.png", case.b)
+    cmd = [sys.executable, __file__, "--make", str(d), str(n_areas), str(size[0]), str(size[1])]
+    res = subprocess.run(cmd, capture_output=True, text=True, check=False)
+    if res.returncode != 0:
+        raise SystemExit(f"making frames failed:\n{res.stderr}")
     return d
 
 
@@ -135,11 +146,15 @@ def fit_exponent(n: list[float], t: list[float]) -> float:
 def main() -> None:
     p = argparse.ArgumentParser(description=__doc__.split("\n")[0])
     p.add_argument("--child", help=argparse.SUPPRESS)
+    p.add_argument("--make", nargs=4, help=argparse.SUPPRESS)
     p.add_argument("--repeat", type=int, default=3, help="subprocess runs per measurement (default: %(default)s)")
     p.add_argument("--no-report", action="store_true", help="print only, do not touch docs/benchmarks.md")
     args = p.parse_args()
     if args.child:
         child(args.child)
+        return
+    if args.make:
+        make_frames(args.make[0], *(int(x) for x in args.make[1:]))
         return
     load = os.getloadavg()
     t0 = time.perf_counter()
@@ -155,6 +170,7 @@ def main() -> None:
             r = run_child(frames(tmpd, n, (1080, 1920)), args.repeat)
             scaling.append((n, r))
             print(f"{n} areas: {r['areas']} {r['times']}", file=sys.stderr)
+    end = os.getloadavg()
     method = by_size[0][1]["method"]
     methods = list(by_size[0][1]["match_per_method"])
 
@@ -213,8 +229,8 @@ def main() -> None:
     )
     lines += [
         "",
-        f"Load average at the start: {load[0]:.2f}, {load[1]:.2f}, {load[2]:.2f} (the machine is shared; "
-        f"times are wall clock). Run time of this script: {time.perf_counter() - t0:.0f} s.",
+        f"Load average (1, 5, 15 min) at the start: {load[0]:.2f}, {load[1]:.2f}, {load[2]:.2f}, at the end: "
+        f"{end[0]:.2f}, {end[1]:.2f}, {end[2]:.2f} (the machine is shared with other jobs; times are wall clock). Run time of this script: {time.perf_counter() - t0:.0f} s.",
     ]
     body = "\n".join(lines)
     print(body)
