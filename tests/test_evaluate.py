@@ -286,6 +286,19 @@ def test_corrections_zero_when_right_and_no_match_for_partless_areas():
     assert run.constraints.unmatched_a == (2,) and run.constraints.unmatched_b == ()
 
 
+def test_corrections_surplus_piece_gets_no_match_instead_of_stealing_a_right_partner():
+    lab = grid_labeling()
+    n = lab.n
+    ta = np.arange(n + 1)
+    ta[4] = 3  # area 4 of A is a second piece of part 3 (an occluder splits it in A)
+    tb = np.arange(n + 1)  # area 4 of B is part 4, which A does not show
+    props = [(1.0, k, k) for k in range(1, n + 1)]
+    run = ev.corrections_to_complete(fixed_solver(props, n, n), lab, lab, ev.AreaTruth(ta, tb))
+    # forcing A4 onto B3 would break the right pair (3, 3); "no match" fixes A4 and B4 at once
+    assert (run.count, run.complete) == (1, True)
+    assert run.constraints.forced == () and run.constraints.unmatched_a == (4,)
+
+
 def test_corrections_cap_and_a_solver_that_ignores_corrections():
     lab = grid_labeling()
     n = lab.n
@@ -293,7 +306,7 @@ def test_corrections_cap_and_a_solver_that_ignores_corrections():
     swap = matching([(1, 2), (2, 1)] + [(k, k) for k in range(3, n + 1)], n, n)
     run = ev.corrections_to_complete(lambda c: swap, lab, lab, t, max_corrections=0)
     assert (run.count, run.complete) == (0, False)
-    with pytest.raises(ValueError, match="solve: expected a matching that honours"):
+    with pytest.raises(ValueError, match="solve: expected a matching that honours the constraints, got one that breaks forced pair"):
         ev.corrections_to_complete(lambda c: swap, lab, lab, t)
 
 

@@ -40,16 +40,28 @@ class CorrectionRun:
 
 
 def _pick_partner(
-    k: int, part: int, truth_other: np.ndarray, ok_other: np.ndarray, taken: set[int], c_own: np.ndarray, c_other: np.ndarray
+    k: int, part: int, truth_other: np.ndarray, ok_other: np.ndarray, forced_other: set[int], c_own: np.ndarray, c_other: np.ndarray
 ) -> int:
-    """The true partner of area ``k``: an untaken area of the other frame of the same part,
-    preferring ones that are wrong now, then the nearest centroid, then the smallest id; 0
-    when there is none."""
-    cands = [j for j in np.flatnonzero(truth_other == part).tolist() if j > 0 and j not in taken]
-    if part == 0 or not cands:
+    """The true partner of wrong area ``k``: an area of the other frame with the same part,
+    not in a forced pair and wrong now (nearest centroid first, then the smaller id); 0
+    when there is none -- then ``k`` is a surplus piece, or spurious, and gets "no match"."""
+    if part == 0:
+        return 0
+    cands = [j for j in np.flatnonzero(truth_other == part).tolist() if j > 0 and j not in forced_other and not ok_other[j]]
+    if not cands:
         return 0
     d = np.hypot(*(c_other[np.array(cands) - 1] - c_own[k - 1]).T)
-    return min(zip(cands, d.tolist()), key=lambda t: (bool(ok_other[t[0]]), t[1], t[0]))[0]
+    return min(zip(d.tolist(), cands))[1]
+
+
+def _check_honoured(m: Matching, forced: list[tuple[int, int]], un_a: list[int], un_b: list[int]) -> None:
+    pairs = {tuple(p) for p in m.pairs.tolist()}
+    used_a, used_b = {a for a, _ in pairs}, {b for _, b in pairs}
+    broken = [f"forced pair {p}" for p in forced if p not in pairs]
+    broken += [f"no-match area {k} of A" for k in un_a if k in used_a]
+    broken += [f"no-match area {k} of B" for k in un_b if k in used_b]
+    if broken:
+        raise ValueError(f"solve: expected a matching that honours the constraints, got one that breaks {broken[0]}")
 
 
 def corrections_to_complete(
@@ -64,11 +76,14 @@ def corrections_to_complete(
 
     The simulated user looks at the current matching, takes the wrong area (by
     :func:`area_correct`) with the most pixels (ties: A before B, then the smaller id) and
-    corrects it: it forces the area's true partner -- an area of the other frame with the
-    same true part that no earlier correction has taken, preferring one that is wrong now,
-    then the nearest centroid -- or, when there is none, marks the area "no match". The
-    matcher then re-solves with all corrections so far. Every correction makes at least
-    one area right for good, so the loop ends after at most ``n_a + n_b`` corrections.
+    corrects it. It forces the area's true partner: an area of the other frame with the
+    same true part that is not in a forced pair and is wrong now (nearest centroid
+    first; an earlier "no match" on it is lifted). When there is none -- the area is
+    spurious, or a surplus piece of a part that is split into more areas in its frame
+    than in the other -- it marks the area "no match". The matcher then re-solves with
+    all corrections so far (:class:`~nakawari.match.Constraints`). A forced pair is right
+    for good, and an area is marked at most once before it is forced, so the loop ends;
+    ``max_corrections`` is a safety cap.
 
     Synthetic cases only: the truth is the exact part of each area (:func:`area_truth`);
     the colours of real ground truth are semantic, not instances, and give no true
@@ -78,11 +93,12 @@ def corrections_to_complete(
     ----------
     solve : callable
         ``solve(constraints) -> Matching``; it should reuse precomputed pair features.
+        It must honour the constraints (ValueError otherwise).
     la, lb : Labeling
         The labelings the matching refers to (for area sizes and centroids).
     truth : AreaTruth
     max_corrections : int, optional
-        Safety cap (default ``n_a + n_b``).
+        Safety cap (default ``n_a + n_b``, the number of areas).
 
     Returns
     -------
@@ -110,26 +126,22 @@ def corrections_to_complete(
                 count=count, complete=not wrong, accuracy=tuple(acc), constraints=constraints, matching=m
             )
         _, side, k = min(wrong)
-        if k in (un_a if side == 0 else un_b) or k in {p[side] for p in forced}:
-            raise ValueError(
-                f"solve: expected a matching that honours the constraints, but area {k} of "
-                f"{'AB'[side]} was corrected before and is wrong again"
-            )
         if side == 0:
-            taken = {b for _, b in forced} | set(un_b)
-            j = _pick_partner(k, int(ta[k]), tb, ok_b, taken, ca, cb)
-            if j:
-                forced.append((k, j))
-            else:
-                un_a.append(k)
+            j = _pick_partner(k, int(ta[k]), tb, ok_b, {b for _, b in forced}, ca, cb)
+            pair = (k, j)
         else:
-            taken = {a for a, _ in forced} | set(un_a)
-            j = _pick_partner(k, int(tb[k]), ta, ok_a, taken, cb, ca)
-            if j:
-                forced.append((j, k))
-            else:
-                un_b.append(k)
+            j = _pick_partner(k, int(tb[k]), ta, ok_a, {a for a, _ in forced}, cb, ca)
+            pair = (j, k)
+        if j:
+            forced.append(pair)
+            un_a = [x for x in un_a if x != pair[0]]
+            un_b = [x for x in un_b if x != pair[1]]
+        elif side == 0:
+            un_a.append(k)
+        else:
+            un_b.append(k)
         constraints = Constraints(forced=tuple(forced), unmatched_a=tuple(un_a), unmatched_b=tuple(un_b))
         m = solve(constraints)
+        _check_honoured(m, forced, un_a, un_b)
         count += 1
         acc.append(area_match(m, truth).accuracy)
