@@ -1,3 +1,4 @@
+import cv2
 import numpy as np
 import pytest
 
@@ -53,3 +54,27 @@ def test_deterministic_tracing():
     a = trace_strokes(label_areas(figure()))
     b = trace_strokes(label_areas(figure()))
     assert len(a) == len(b) and all(np.array_equal(x.points, y.points) for x, y in zip(a, b))
+
+
+def test_split_boundary_pieces_pair_by_the_limbs_motion_not_the_background():
+    """A bar whose outline is cut in two by two knobs on it; the bar jumps far right.
+    The background's centroid barely moves, so only the bar's own motion keeps the
+    left piece with the left piece."""
+    def frame(dc):
+        im = blank(120, 400)
+        cv2.rectangle(im, (10 + dc, 50), (130 + dc, 80), (0, 0, 0), 2)
+        for x in (40, 100):
+            cv2.circle(im, (x + dc, 50), 10, (255, 255, 255), -1)
+            cv2.circle(im, (x + dc, 50), 10, (0, 0, 0), 2)
+        return im
+    fa, fb = analyse_frame(frame(0)), analyse_frame(frame(250))
+    c = correspond(fa, fb, method="motion")
+    bar_a, bar_b = int(fa.labeling.labels[70, 40]), int(fb.labeling.labels[70, 290])
+    bg_a, bg_b = fa.labeling.background, fb.labeling.background
+    pieces_a = [s for s in fa.strokes if set(s.regions) == {bar_a, bg_a}]
+    assert len(pieces_a) >= 2
+    by_b = {s.id: s for s in fb.strokes}
+    pairs = dict(c.strokes.pairs.tolist())
+    for s in pieces_a:
+        partner = by_b[pairs[s.id]]
+        assert abs(np.median(partner.points[:, 1]) - 250 - np.median(s.points[:, 1])) < 15

@@ -258,7 +258,9 @@ def match_strokes(
         if not sb_list:
             continue
         i, j = sa_list[0].regions
-        shift = ((cb[a2b[i] - 1] - ca[i - 1]) + (cb[a2b[j] - 1] - ca[j - 1])) / 2.0
+        # the areas' mean motion; the background's centroid says nothing about a limb's
+        moving = [k for k in (i, j) if k != la.background] or [i, j]
+        shift = np.mean([cb[a2b[k] - 1] - ca[k - 1] for k in moving], axis=0)
         mid_a = np.array([s.points[len(s.points) // 2] + shift for s in sa_list])
         mid_b = np.array([s.points[len(s.points) // 2] for s in sb_list])
         cost = np.hypot(*(mid_a[:, None, :] - mid_b[None, :, :]).transpose(2, 0, 1))
