@@ -27,7 +27,6 @@ from typing import Any
 import numpy as np
 
 from .. import inbetween as ib
-from ..cli._cmd_match import _constraints_from
 from ..export import pair_colours
 from ..match import METHODS, Constraints
 from ..pipeline import Correspondence, Frame, correspond, pair_of
@@ -155,7 +154,7 @@ class Session:
 
     def _sanitise(self, corr: dict[str, list]) -> Constraints:
         full = {k: corr.get(k, []) for k in ("forced", "forbidden", "unmatched_a", "unmatched_b")}
-        return _constraints_from(full, self.n_a, self.n_b, lambda _msg: None)
+        return Constraints.from_corrections(full, self.n_a, self.n_b)[0]
 
     def _restore(
         self, corr: dict[str, list] | None, saved_frames: dict, saved_state: dict | None, saved_preset: str | None
