@@ -21,7 +21,8 @@ Reading of the paper, where it is ambiguous:
   every area has been scored at least once and no untreated candidate remains.
 * "Swap A and B and update": the loop runs again from B to A; the proposals of both
   directions are merged and accepted best first, one to one.
-* ``s`` (shape only) skips propagation: each area proposes its ``argmax_j N S``.
+* ``s`` (shape only) skips propagation: all pairs are accepted by ``N S`` alone, best
+  first, one to one.
 * ``sc`` drops the ``Situation`` factor; ``scd`` keeps it.
 """
 
@@ -187,8 +188,9 @@ def greedy_match(
         ns[:, b] = 0.0
     forced = list(constraints.forced)
     if mode == "s":
-        proposals = [(float(ns[i].max()), i, int(ns[i].argmax())) for i in range(1, la.n + 1)]
-        proposals += [(float(ns[:, j].max()), int(ns[:, j].argmax()), j) for j in range(1, lb.n + 1)]
+        # no connection cue: every pair competes on its shape score alone, best first
+        ii, jj = np.nonzero(ns > 0)
+        proposals = list(zip(ns[ii, jj].tolist(), ii.tolist(), jj.tolist()))
     else:
         da, db = (depth_a, depth_b) if mode == "scd" else (None, None)
         proposals = _one_direction(la, lb, ns, da, db, params, forced)
