@@ -10,6 +10,7 @@ from __future__ import annotations
 import os
 import platform
 import re
+import subprocess
 import sys
 import tempfile
 from pathlib import Path
@@ -31,12 +32,23 @@ def machine() -> str:
     return f"{platform.machine()}, {os.cpu_count()} cores, Python {platform.python_version()}"
 
 
+def revision() -> str:
+    """The git commit the figures come from, with "+ uncommitted changes" when dirty."""
+    try:
+        head = subprocess.run(["git", "rev-parse", "--short", "HEAD"], cwd=ROOT, capture_output=True, text=True, check=True).stdout.strip()
+        dirty = subprocess.run(["git", "status", "--porcelain", "--untracked-files=no", "src"], cwd=ROOT, capture_output=True, text=True, check=True).stdout.strip()
+    except (OSError, subprocess.CalledProcessError):
+        return "unknown"
+    return head + (" + uncommitted changes in src/" if dirty else "")
+
+
 def update_section(name: str, title: str, body: str, *, command: str | None = None) -> None:
     """Replace section ``name`` of docs/benchmarks.md with ``body`` (atomic write)."""
     command = command or "python " + " ".join([os.path.relpath(sys.argv[0], ROOT), *sys.argv[1:]])
     block = (
         f"<!-- begin {name} -->\n## {title}\n\n"
-        f"Command: `{command}`  \nMachine: {machine()}\n\n{body.strip()}\n<!-- end {name} -->"
+        f"Command: `{command}`  \nMachine: {machine()}  \nCode: {revision()}\n\n"
+        f"{body.strip()}\n<!-- end {name} -->"
     )
     text = REPORT.read_text(encoding="utf-8") if REPORT.exists() else HEADER
     pattern = re.compile(rf"<!-- begin {re.escape(name)} -->.*?<!-- end {re.escape(name)} -->", re.S)

@@ -8,7 +8,7 @@ import numpy as np
 
 from ..label import Labeling
 from ..match import Constraints, Matching
-from ..match._types import one_to_one
+from ..match import one_to_one
 
 __all__ = ["OVERLAP", "overlap_match", "overlap_solver"]
 

@@ -11,7 +11,7 @@ from ..label import Labeling
 from ._features import FrameFeatures, PairFeatures, frame_features, pair_features
 from ._global import MotionFeatures, MotionParams, motion_match
 from ._greedy import GreedyParams, greedy_match
-from ._types import Constraints, Matching
+from ._types import Constraints, Matching, one_to_one
 
 __all__ = sorted(
     [
@@ -28,6 +28,7 @@ __all__ = sorted(
         "greedy_match",
         "match",
         "motion_match",
+        "one_to_one",
         "pair_features",
     ]
 )

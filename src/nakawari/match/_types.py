@@ -6,7 +6,7 @@ from dataclasses import dataclass
 
 import numpy as np
 
-__all__ = ["Constraints", "Matching"]
+__all__ = ["Constraints", "Matching", "one_to_one"]
 
 
 @dataclass(frozen=True)
