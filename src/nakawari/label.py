@@ -302,7 +302,8 @@ def close_gaps(
         region = merged[box]
         inside = is_open[box]
         region[inside] = balls[inside] + offset
-    return _consecutive(merged)
+        return _consecutive(merged)
+    return merged  # connected components are numbered in raster order already
 
 
 def _trapped_ball(walls: np.ndarray, max_gap: float) -> np.ndarray:

@@ -201,7 +201,9 @@ def trace_strokes(labeling: Labeling, *, min_length: int = 3, step: int = 2) -> 
             continue
         g = int(all_groups[path[0]])
         i, j = g // n1, g % n1
-        keep = np.unique(np.concatenate([np.arange(0, len(path), step), [len(path) - 1]]))
+        keep = np.arange(0, len(path), step)
+        if keep[-1] != len(path) - 1:
+            keep = np.append(keep, len(path) - 1)
         pts = all_coords[path[keep]].astype(np.float64)
         wid = np.maximum(1.0, 2.0 * half_width[pts[:, 0].astype(int), pts[:, 1].astype(int)] - 1.0)
         raw.append((bool(is_open[path[0]]), (i, j), tuple(pts[0].tolist()), pts, wid.astype(np.float64)))

@@ -140,10 +140,15 @@ class MotionFeatures:
 
 
 def _shape(lab: Labeling) -> np.ndarray:
-    """(n, 2) rotation-invariant shape descriptors: log elongation, bbox fill."""
-    flat = lab.labels.ravel()
+    """(n, 2) rotation-invariant shape descriptors: log elongation, bbox fill.
+
+    Moments are taken on a grid of about 250,000 pixels (enough for the descriptors).
+    """
+    step = int(np.clip(np.sqrt(lab.labels.size / 250_000), 1, 4))
+    sub = lab.labels[::step, ::step]
+    flat = sub.ravel()
     n = lab.n
-    rows, cols = np.indices(lab.labels.shape)
+    rows, cols = np.indices(sub.shape)
     cnt = np.maximum(np.bincount(flat, minlength=n + 1)[1:].astype(np.float64), 1)
     r, c = rows.ravel().astype(np.float64), cols.ravel().astype(np.float64)
     mr = np.bincount(flat, weights=r, minlength=n + 1)[1:] / cnt
@@ -156,7 +161,7 @@ def _shape(lab: Labeling) -> np.ndarray:
     l1, l2 = tr / 2 + disc + 0.1, np.maximum(tr / 2 - disc, 0) + 0.1
     elong = 0.5 * np.log(l1 / l2)
     boxes = np.array([(r_.bbox[2] - r_.bbox[0]) * (r_.bbox[3] - r_.bbox[1]) for r_ in lab.regions], np.float64)
-    fill = cnt / np.maximum(boxes, 1)
+    fill = cnt * step * step / np.maximum(boxes, 1)
     return np.stack([elong, fill * 2.0], axis=1)
 
 
