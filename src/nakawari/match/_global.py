@@ -432,8 +432,8 @@ def _assign(cost: np.ndarray, no_match: float) -> list[tuple[int, int]]:
 
 
 def _neighbour_shift(mf: MotionFeatures, pairs: list[tuple[int, int]]) -> np.ndarray:
-    """Correction to each area's flow-predicted position: the mean (weighted by shared
-    boundary length) of how far its matched neighbours landed from their prediction."""
+    """Correction to each area's flow-predicted position: the median of how far its
+    matched neighbours landed from their own prediction (half of it for a lone one)."""
     resid = np.full(mf.flow_centroids_a.shape, np.nan)
     for i, j in pairs:
         resid[i] = mf.centroids_b[j] - mf.flow_centroids_a[i]
@@ -494,12 +494,13 @@ def motion_match(
     pairs: list[tuple[int, int]] = list(forced)
     cost = mf.unary
     for it in range(params.iterations + 1):
-        shift = _neighbour_shift(mf, pairs) if it > 0 else np.zeros(mf.flow_centroids_a.shape)
+        # round 0 knows only the user's pairs; later rounds all pairs of the round before
+        shift = _neighbour_shift(mf, pairs) if pairs else np.zeros(mf.flow_centroids_a.shape)
         cost = (
             mf.unary
             + _position_cost(mf, mf.flow_centroids_a + shift, params)
             - params.overlap_weight * _overlap_iou(mf, shift)
-            - params.context_weight * _context(mf, pairs if it > 0 else [], n_b)
+            - params.context_weight * _context(mf, pairs, n_b)
         )
         cost = np.where(blocked, _BIG, cost)
         sub = cost[np.ix_(ia, jb)]
