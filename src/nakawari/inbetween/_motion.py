@@ -7,8 +7,12 @@ Each matched area pair (a, b), the background excepted, gets a similarity transf
 a stroke of A may only be paired with a vertex of *its own* partner stroke in B (a
 nearest-neighbour search in which the pair index is an extra, far-apart coordinate). The
 fit starts from the centroid translation at 16 rotations and keeps the best, then runs a
-robust ICP (Cauchy weights, Umeyama's closed form). An area without matched strokes uses
-all its boundary strokes. Scale is clamped to [0.8, 1.25].
+robust ICP (Cauchy weights, Umeyama's closed form). Areas are fitted largest first, and
+each one is also fitted from the rotation of its already fitted neighbour with the longest
+shared boundary; that fit is kept unless another fits clearly better (by 0.15 x tol), so a
+symmetric shape (a mouth, a button, a pupil: an ellipse fits as well upside down) turns
+with what surrounds it instead of by a spurious half turn. An area without matched strokes
+uses all its boundary strokes. Scale is clamped to [0.8, 1.25].
 
 Interpolation
 -------------
@@ -36,6 +40,7 @@ __all__ = ["AreaMotions", "apply", "estimate_motions", "fit_similarity", "interp
 _FAR = 1.0e5  # coordinate separation between stroke pairs in the constrained NN search
 _STARTS = 2  # ICP runs from the best initial rotations
 _MAX_POINTS = 150  # vertices of A used per area (B keeps all, as the target)
+_PRIOR_MARGIN = 0.15  # x tol: how much better than the neighbour's rotation another must fit
 
 
 def apply(m: np.ndarray, points: np.ndarray) -> np.ndarray:
@@ -178,7 +183,14 @@ def _empty() -> AreaMotions:
 
 
 def _fit_area(
-    p: np.ndarray, pg: np.ndarray, q: np.ndarray, qg: np.ndarray, ca: np.ndarray, cb: np.ndarray, tol: float
+    p: np.ndarray,
+    pg: np.ndarray,
+    q: np.ndarray,
+    qg: np.ndarray,
+    ca: np.ndarray,
+    cb: np.ndarray,
+    tol: float,
+    prior: np.ndarray | None = None,
 ) -> tuple[np.ndarray, float]:
     tree = cKDTree(np.column_stack([q, qg * _FAR]))
     pz = pg * _FAR
@@ -189,17 +201,29 @@ def _fit_area(
         return np.minimum(d, _FAR / 2), j
 
     few = np.column_stack([p, pz])[:: max(1, len(p) // 48)]
-    starts = []
-    for theta in np.arange(16) * (np.pi / 8):
-        r = _similarity(theta, 1.0, np.zeros(2))[:, :2]
+
+    def start(theta: float, scale: float = 1.0) -> tuple[float, np.ndarray]:
+        r = _similarity(theta, scale, np.zeros(2))[:, :2]
         m = np.hstack([r, (cb - r @ ca)[:, None]])
         d = tree.query(np.column_stack([apply(m, few[:, :2]), few[:, 2]]), k=1)[0]
-        starts.append((float(np.minimum(d, cap).mean()), len(starts), m))
+        return float(np.minimum(d, cap).mean()), m
+
+    starts = []
+    for k, theta in enumerate(np.arange(16) * (np.pi / 8)):
+        cost0, m = start(float(theta))
+        starts.append((cost0, k, m))
     starts.sort(key=lambda x: (x[0], x[1]))
     best, best_cost = starts[0][2], np.inf
     for cost0, _, m in starts[:_STARTS]:
         m, cost = _icp(p, q, m, dist, max(tol, 3.0 * cost0), tol, cap)
         if cost < best_cost - 1e-9:
+            best, best_cost = m, cost
+    if prior is not None:
+        # a symmetric shape (a circle, an ellipse) fits as well at other rotations: keep the
+        # rotation of its neighbour unless another one fits clearly better
+        cost0, m = start(*_params(prior))
+        m, cost = _icp(p, q, m, dist, max(tol, 3.0 * cost0), tol, cap)
+        if cost <= best_cost + max(0.25, _PRIOR_MARGIN * tol):
             best, best_cost = m, cost
     return best, best_cost
 
@@ -265,10 +289,14 @@ def estimate_motions(
         for r in set(sa.regions):
             if r != background_a and r in area_pairs:
                 groups.setdefault(r, []).append((sa.points, sb.points))
-    ids, partners, mats, res = [], [], [], []
-    for a in sorted(area_pairs):
-        if a == background_a:
-            continue
+    # largest areas first, each starting from its best-fitted neighbour's rotation
+    size_a = np.asarray(areas_a, np.float64)
+    neighbours: dict[int, list[tuple[int, int]]] = {}
+    for i, j, length in np.asarray(adjacency_a, np.int64).reshape(-1, 3).tolist():
+        neighbours.setdefault(i, []).append((length, j))
+        neighbours.setdefault(j, []).append((length, i))
+    fitted: dict[int, tuple[int, np.ndarray, float]] = {}
+    for a in sorted((a for a in area_pairs if a != background_a), key=lambda a: (-size_a[a - 1], a)):
         b = area_pairs[a]
         pairs = groups.get(a)
         if not pairs:
@@ -285,11 +313,14 @@ def estimate_motions(
             continue
         pg = np.concatenate([np.full(len(x), k, np.float64) for k, (x, _) in enumerate(pairs)])
         qg = np.concatenate([np.full(len(y), k, np.float64) for k, (_, y) in enumerate(pairs)])
-        m, r = _fit_area(p, pg, q, qg, centroids_a[a - 1], centroids_b[b - 1], tol)
-        ids.append(a)
-        partners.append(b)
-        mats.append(m)
-        res.append(r)
+        near = sorted((-length, j) for length, j in neighbours.get(a, []) if j in fitted)
+        prior = fitted[near[0][1]][1] if near else None
+        m, r = _fit_area(p, pg, q, qg, centroids_a[a - 1], centroids_b[b - 1], tol, prior)
+        fitted[a] = (b, m, r)
+    ids = sorted(fitted)
+    partners = [fitted[a][0] for a in ids]
+    mats = [fitted[a][1] for a in ids]
+    res = [fitted[a][2] for a in ids]
     if not ids:
         return _empty()
     areas = np.array(ids, np.int64)
