@@ -62,6 +62,19 @@ def child(keys: str, out: str, workers: int, count: int) -> None:
     }))  # fmt: skip
 
 
+def _cpu_busy_s() -> float:
+    """CPU-seconds the whole machine has spent busy since boot (from /proc/stat)."""
+    with open("/proc/stat", encoding="ascii") as f:
+        fields = [int(x) for x in f.readline().split()[1:]]
+    user, nice, system, _idle, _iowait, irq, softirq, steal = (fields + [0] * 8)[:8]
+    return (user + nice + system + irq + softirq + steal) / os.sysconf("SC_CLK_TCK")
+
+
+def _ours_s() -> float:
+    r = resource.getrusage(resource.RUSAGE_CHILDREN)
+    return r.ru_utime + r.ru_stime
+
+
 def _digest(root: Path) -> dict[str, str]:
     return {
         p.relative_to(root).as_posix(): hashlib.sha256(p.read_bytes()).hexdigest()
@@ -105,10 +118,13 @@ def main() -> None:
         for k in counts:
             out = Path(tmp) / f"out{k}"
             load = os.getloadavg()[0]
+            busy, ours, wall = _cpu_busy_s(), _ours_s(), time.perf_counter()
             cmd = [sys.executable, __file__, "--child", str(keys), str(out), str(k), str(args.count)]
             res = subprocess.run(cmd, check=True, capture_output=True, text=True)
+            busy, ours, wall = _cpu_busy_s() - busy, _ours_s() - ours, time.perf_counter() - wall
             row = json.loads(res.stdout.strip().splitlines()[-1])
-            row.update(workers=k, load_before=load, load_after=os.getloadavg()[0])
+            row.update(workers=k, load_before=load, load_after=os.getloadavg()[0],
+                       cpu_ours=ours, cpu_other=max(0.0, busy - ours) / ((os.cpu_count() or 1) * wall))  # fmt: skip
             rows.append(row)
             digests[k] = _digest(out)
             print(f"workers {k}: {row}", file=sys.stderr)
@@ -118,21 +134,20 @@ def main() -> None:
         rerun = json.loads(subprocess.run(cmd, check=True, capture_output=True, text=True).stdout.strip().splitlines()[-1])
         print(f"rerun: {rerun}", file=sys.stderr)
     same = all(d == digests[counts[0]] for d in digests.values())
-    loads = [r["load_before"] for r in rows] + [r["load_after"] for r in rows]
+    others = [r["cpu_other"] for r in rows]
     table = [
         "| workers | pairs | pairs phase (s) | pairs/min | s per pair in its worker | sequence + report (s) | total (s) "
-        "| pairs/min incl. sequence | peak RSS per worker (MB) | load avg before/after |",
-        "|---:|---:|---:|---:|---:|---:|---:|---:|---:|---|",
+        "| pairs/min incl. sequence | peak RSS, batch process (MB) | peak RSS, largest child (MB) | CPU used by others |",
+        "|---:|---:|---:|---:|---:|---:|---:|---:|---:|---:|---:|",
     ]
     for r in rows:
-        rss = r["rss_self_mb"] if r["workers"] == 1 else r["rss_children_mb"]
         table.append(
             f"| {r['workers']} | {r['pairs']} | {r['pairs_s']:.1f} | {60 * r['pairs'] / r['pairs_s']:.2f} "
             f"| {r['mean_pair_s']:.1f} | {r['sequence_s']:.1f} | {r['total_s']:.1f} "
-            f"| {60 * r['pairs'] / r['total_s']:.2f} | {rss:.0f} | {r['load_before']:.2f} / {r['load_after']:.2f} |"
+            f"| {60 * r['pairs'] / r['total_s']:.2f} | {r['rss_self_mb']:.0f} | {r['rss_children_mb']:.0f} | {100 * r['cpu_other']:.0f} % |"
         )
     failed = sum(r["failed"] for r in rows)
-    shared = max(loads) > 0.8
+    shared = max(others) > 0.05
     body = "\n".join([
         f"A synthetic cut of {args.keys} keyframes at {w}x{h} ({args.keys - 1} consecutive pairs, one character "
         f"moving through evenly spaced poses, `synthetic_cut(kind=\"cb\", seed={SEED})`), {args.count} inbetweens "
@@ -140,8 +155,9 @@ def main() -> None:
         "subprocess, into a fresh OUT. *Pairs phase*: wall time from the start of the run to the last pair's "
         "result, including starting the worker processes; *s per pair in its worker*: mean wall time of one "
         "pair job; *sequence + report*: assembling `OUT/sequence/`, encoding `sequence.mp4` and writing the "
-        "report. Peak RSS: the batch process with 1 worker (pairs run in it), the largest worker process "
-        "with 2.",
+        "report. Peak RSS (`ru_maxrss`): of the batch process, in which the pairs run with 1 worker, and of its "
+        "largest child process: the worker processes with 2, and the ffmpeg encoders that imageio-ffmpeg starts "
+        "for `animation.mp4` and `sequence.mp4` (with 1 worker, these are its only children).",
         "",
         *table,
         "",
@@ -150,11 +166,11 @@ def main() -> None:
         "sequence included). A rerun on the finished OUT (every pair complete: keyframes, options, corrections "
         f"and every output file hashed again) skipped {rerun['skipped']} pairs and took {rerun['total_s']:.1f} s.",
         "",
-        ("The machine was shared: other engineers were running tests and benchmarks on its 2 cores at the same "
-         f"time (1-minute load average {min(loads):.2f} to {max(loads):.2f} around the runs, against 1 or 2 "
-         "for this benchmark alone), so these figures are slower than on a quiet machine, the 2-worker figure "
-         "most of all." if shared else
-         f"The machine was quiet (1-minute load average at most {max(loads):.2f} around the runs)."),
+        "*CPU used by others*: the share of the machine's CPU time (all cores, over the run's wall time) spent "
+        "by processes other than this benchmark's, from `/proc/stat` less the run's own `RUSAGE_CHILDREN`. "
+        + (f"The machine was shared with other engineers' work (up to {100 * max(others):.0f} % of its CPU), so "
+           "these figures are slower than on a quiet machine, the 2-worker figure most of all, since 2 workers "
+           "need both cores." if shared else "The machine was otherwise quiet."),
         "",
         f"Run time: {time.perf_counter() - started:.0f} s (making the cut: {make_s:.0f} s).",
     ])  # fmt: skip
