@@ -20,6 +20,7 @@ import hashlib
 import json
 import os
 import resource
+import shutil
 import subprocess
 import sys
 import tempfile
@@ -29,6 +30,7 @@ from pathlib import Path
 sys.path.insert(0, str(Path(__file__).resolve().parent))
 
 SEED = 7
+ROOT = Path(__file__).resolve().parents[1]
 
 
 def _rss_mb(who: int) -> float:
@@ -37,6 +39,7 @@ def _rss_mb(who: int) -> float:
 
 def child(keys: str, out: str, workers: int, count: int) -> None:
     """Run one batch and print one JSON line of timings."""
+    import nakawari
     from nakawari.batch import PairOptions, prepare_batch, run_batch
     from nakawari.inbetween import frame_times
 
@@ -59,6 +62,7 @@ def child(keys: str, out: str, workers: int, count: int) -> None:
         "rss_self_mb": _rss_mb(resource.RUSAGE_SELF),
         "rss_children_mb": _rss_mb(resource.RUSAGE_CHILDREN),
         "rss_imports_mb": base,
+        "nakawari": nakawari.__file__,
     }))  # fmt: skip
 
 
@@ -83,14 +87,14 @@ def _digest(root: Path) -> dict[str, str]:
     }
 
 
-def _make_cut(keys: Path, n: int, size: tuple[int, int]) -> float:
+def _make_cut(keys: Path, n: int, size: tuple[int, int], env: dict[str, str]) -> float:
     code = (
         "import sys; from nakawari.batch._synthcut import synthetic_cut; from nakawari.io import write_png\n"
         f"for k, f in enumerate(synthetic_cut({n}, seed={SEED}, kind='cb', size={size!r}), start=1):\n"
         f"    write_png(sys.argv[1] + f'/key{{k:03d}}.png', f)\n"
     )
     t = time.perf_counter()
-    subprocess.run([sys.executable, "-c", code, str(keys)], check=True)
+    subprocess.run([sys.executable, "-c", code, str(keys)], check=True, env=env)
     return time.perf_counter() - t
 
 
@@ -111,18 +115,25 @@ def main() -> None:
     started = time.perf_counter()
     rows, digests = [], {}
     with tempfile.TemporaryDirectory(prefix="nakawari-bench-batch-") as tmp:
+        # Every run imports one snapshot of src/, so that edits made meanwhile in the
+        # working tree (other engineers share it) cannot change the code under test.
+        snapshot = Path(tmp) / "src"
+        shutil.copytree(ROOT / "src" / "nakawari", snapshot / "nakawari", ignore=shutil.ignore_patterns("__pycache__"))
+        env = {**os.environ, "PYTHONPATH": str(snapshot)}
         keys = Path(tmp) / "keys"
         keys.mkdir()
-        make_s = _make_cut(keys, args.keys, (h, w))
+        make_s = _make_cut(keys, args.keys, (h, w), env)
         print(f"cut: {args.keys} keyframes {w}x{h} in {make_s:.1f} s", file=sys.stderr)
         for k in counts:
             out = Path(tmp) / f"out{k}"
             load = os.getloadavg()[0]
             busy, ours, wall = _cpu_busy_s(), _ours_s(), time.perf_counter()
             cmd = [sys.executable, __file__, "--child", str(keys), str(out), str(k), str(args.count)]
-            res = subprocess.run(cmd, check=True, capture_output=True, text=True)
+            res = subprocess.run(cmd, check=True, capture_output=True, text=True, env=env)
             busy, ours, wall = _cpu_busy_s() - busy, _ours_s() - ours, time.perf_counter() - wall
             row = json.loads(res.stdout.strip().splitlines()[-1])
+            if not row["nakawari"].startswith(str(snapshot)):
+                raise RuntimeError(f"the run imported {row['nakawari']}, not the snapshot in {snapshot}")
             row.update(workers=k, load_before=load, load_after=os.getloadavg()[0],
                        cpu_ours=ours, cpu_other=max(0.0, busy - ours) / ((os.cpu_count() or 1) * wall))  # fmt: skip
             rows.append(row)
@@ -131,7 +142,7 @@ def main() -> None:
         out = Path(tmp) / f"out{counts[0]}"
         size_mb = sum(p.stat().st_size for p in out.rglob("*") if p.is_file()) / 1e6
         cmd = [sys.executable, __file__, "--child", str(keys), str(out), "1", str(args.count)]
-        rerun = json.loads(subprocess.run(cmd, check=True, capture_output=True, text=True).stdout.strip().splitlines()[-1])
+        rerun = json.loads(subprocess.run(cmd, check=True, capture_output=True, text=True, env=env).stdout.strip().splitlines()[-1])
         print(f"rerun: {rerun}", file=sys.stderr)
     same = all(d == digests[counts[0]] for d in digests.values())
     others = [r["cpu_other"] for r in rows]
@@ -155,7 +166,7 @@ def main() -> None:
         "subprocess, into a fresh OUT. *Pairs phase*: wall time from the start of the run to the last pair's "
         "result, including starting the worker processes; *s per pair in its worker*: mean wall time of one "
         "pair job; *sequence + report*: assembling `OUT/sequence/`, encoding `sequence.mp4` and writing the "
-        "report. Peak RSS (`ru_maxrss`): of the batch process, in which the pairs run with 1 worker, and of its "
+        "report. All runs import one copy of `src/` taken when the benchmark starts. Peak RSS (`ru_maxrss`): of the batch process, in which the pairs run with 1 worker, and of its "
         "largest child process: the worker processes with 2, and the ffmpeg encoders that imageio-ffmpeg starts "
         "for `animation.mp4` and `sequence.mp4` (with 1 worker, these are its only children).",
         "",
