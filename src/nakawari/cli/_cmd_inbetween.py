@@ -5,7 +5,7 @@ from __future__ import annotations
 import argparse
 from pathlib import Path
 
-from ._common import Progress
+from ._common import Progress, load_pair
 
 __all__ = ["register"]
 
@@ -62,98 +62,37 @@ def _options(args: argparse.Namespace) -> dict:
 
 
 def cmd_inbetween(args: argparse.Namespace) -> int:
-    from .. import inbetween as ib
     from .. import io as nio
-    from ..export._animation import encode_gif, encode_mp4
-    from ..export._svg import COORDINATES_NOTE, animated_svg, frame_svg
-    from ..io._inbetween import INBETWEEN_MANIFEST, write_inbetween_outputs
-    from ..match import Constraints
-    from ..pipeline import analyse_frame, correspond, pair_of
+    from ..export import InbetweenOptions, inbetween_outputs
+    from ..pipeline import correspond, pair_of
 
     opts = _options(args)
     say = Progress(args.quiet)
     out = Path(args.out)
-    images, frames = {}, {}
-    for side, path in (("a", args.a), ("b", args.b)):
-        images[side] = nio.read_image(path)
-    if images["a"].shape != images["b"].shape:
-        ha, wa = images["a"].shape[:2]
-        hb, wb = images["b"].shape[:2]
-        raise nio.InputError(f"{args.b}: expected the size of {args.a} ({wa}x{ha}), got {wb}x{hb}")
-    for side, path in (("a", args.a), ("b", args.b)):
-        try:
-            frames[side] = analyse_frame(images[side], preset=opts["preset"])
-        except ValueError as err:
-            raise nio.InputError(f"{path}: {err}") from None
-        lab = frames[side].labeling
-        say(f"frame {side}: {path}: {lab.n} areas, {len(frames[side].strokes)} strokes")
+    frames, keys, constraints = load_pair(args.a, args.b, out, preset=opts["preset"], same_size=True, say=say)
     fa, fb = frames["a"], frames["b"]
-    sha = {side: nio.file_sha256(p) for side, p in (("a", args.a), ("b", args.b))}
-    corr, warnings = nio.read_corrections(out, sha_a=sha["a"], sha_b=sha["b"])
-    for w in warnings:
-        say(f"warning: {w}")
-    constraints, dropped = Constraints.from_corrections(corr, fa.labeling.n, fb.labeling.n)
-    for w in dropped:
-        say(f"warning: {w}")
-    if constraints.forced or constraints.forbidden or constraints.unmatched_a or constraints.unmatched_b:
-        say(f"honouring the corrections saved in {out / nio.CORRESPONDENCE}")
     result = correspond(fa, fb, method=opts["method"], constraints=constraints, features=pair_of(fa, fb))
     say(f"matched {len(result.matching.pairs)} area pairs and {len(result.strokes.pairs)} stroke pairs")
-    plan = ib.plan_inbetween(fa, fb, result, interp=opts["interp"])
-    times = opts["times"]
-    drawn = ib.inbetween_frames(
-        plan, times, unmatched=opts["unmatched"], render=opts["render"], keys=(images["a"], images["b"])
+    options = InbetweenOptions(
+        times=tuple(float(t) for t in opts["times"]),
+        method=opts["method"],
+        preset=opts["preset"],
+        interp=opts["interp"],
+        ease=opts["ease"],
+        spacing=None if opts["spacing"] is None else tuple(opts["spacing"]),
+        unmatched=opts["unmatched"],
+        render=opts["render"],
+        fps=opts["fps"],
+        on=opts["on"],
     )
-    key_a = ib.interpolate(plan, 0.0)
-    key_b = ib.interpolate(plan, 1.0)
-    say(f"interpolated {len(times)} inbetween(s) ({opts['interp']}) of {len(plan.tracks)} strokes")
-    ids = {tr.id: (tr.stroke_a, tr.stroke_b) for tr in plan.tracks}
-    width = max(2, len(str(len(times))))
-    files: dict[str, bytes | str] = {}
-    frame_rows = []
-    for k, (t, (strokes, image)) in enumerate(zip(times.tolist(), drawn), start=1):
-        stem = f"inbetween_{k:0{width}d}"
-        files[f"{stem}.png"] = nio.encode_png(image)
-        files[f"{stem}.svg"] = frame_svg(strokes, title=f"{stem} t={t:.4f}", stroke_ids=ids)
-        frame_rows.append({"png": f"{stem}.png", "svg": f"{stem}.svg", "t": round(t, 6)})
-    files["strokes_a.svg"] = frame_svg(key_a, title="key A strokes", stroke_ids=ids)
-    files["strokes_b.svg"] = frame_svg(key_b, title="key B strokes", stroke_ids=ids)
-    drawings = [images["a"], *[im for _, im in drawn], images["b"]]
-    hold = 1.0 / opts["fps"] * opts["on"]
-    files["animation.gif"] = encode_gif(drawings, durations_ms=[1000.0 * hold] * len(drawings))
-    sequence = ib.exposure(len(drawings), on=opts["on"])
-    files["animation.mp4"] = encode_mp4([drawings[i] for i in sequence.tolist()], fps=opts["fps"])
-    files["animation.svg"] = animated_svg(
-        [key_a, *[s for s, _ in drawn], key_b], [hold] * len(drawings), title="nakawari inbetween"
-    )
-    proximity = [[tr.stroke_a, tr.stroke_b] for tr in plan.tracks if tr.source == "proximity"]
-    manifest = {
-        "format": "nakawari.inbetween",
-        "version": 1,
-        "coordinates": "SVG paths: " + COORDINATES_NOTE,
-        "keys": {s: {"path": str(Path(p).resolve()), "sha256": sha[s]} for s, p in (("a", args.a), ("b", args.b))},
-        "size": {"width": int(images["a"].shape[1]), "height": int(images["a"].shape[0])},
-        "method": opts["method"],
-        "preset": opts["preset"],
-        "interp": opts["interp"],
-        "ease": opts["ease"],
-        "spacing": None if opts["spacing"] is None else list(opts["spacing"]),
-        "unmatched_mode": opts["unmatched"],
-        "render": opts["render"],
-        "fps": opts["fps"],
-        "on": opts["on"],
-        "frames": frame_rows,
-        "sequence": ["key_a" if i == 0 else "key_b" if i == len(drawings) - 1 else frame_rows[i - 1]["png"]
-                     for i in sequence.tolist()],
-        "stroke_pairs": len(result.strokes.pairs),
-        "proximity_pairs": proximity,
-        "unmatched": {"a": list(plan.unmatched_a), "b": list(plan.unmatched_b)},
-    }  # fmt: skip
-    write_inbetween_outputs(out, files, manifest)
-    say(f"wrote {len(times)} inbetween(s), strokes_a/b.svg, animation.gif/.mp4/.svg and {INBETWEEN_MANIFEST} into {out}")
+    files, manifest, plan = inbetween_outputs(fa, fb, result, keys=keys, options=options)
+    nio.write_inbetween_outputs(out, files, manifest)
+    n = len(options.times)
+    say(f"wrote {n} inbetween(s) ({options.interp}), strokes_a/b.svg, animation.gif/.mp4/.svg and "
+        f"{nio.INBETWEEN_MANIFEST} into {out}")  # fmt: skip
     say(f"unmatched strokes: {len(plan.unmatched_a)} of A fade out, {len(plan.unmatched_b)} of B fade in"
-        if opts["unmatched"] == "fade" else
-        f"unmatched strokes: {len(plan.unmatched_a)} of A, {len(plan.unmatched_b)} of B ({opts['unmatched']})")  # fmt: skip
+        if options.unmatched == "fade" else
+        f"unmatched strokes: {len(plan.unmatched_a)} of A, {len(plan.unmatched_b)} of B ({options.unmatched})")  # fmt: skip
     return 0
 
 
