@@ -186,6 +186,8 @@ def main() -> None:
         f"Run time: {time.perf_counter() - started:.0f} s (making the cut: {make_s:.0f} s).",
     ])  # fmt: skip
     print(body)
+    if failed or not same:
+        sys.exit("bench_batch: some pairs failed or the outputs differ; docs/benchmarks.md left alone")
     if not args.no_report:
         from _report import update_section
 

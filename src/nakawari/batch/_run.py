@@ -1,11 +1,12 @@
 """The pair job and the executors that run it: serial, local processes, Dask.
 
 :func:`run_pair` does for one pair what ``nakawari match A B -o DIR`` followed by
-``nakawari inbetween A B -o DIR`` do, with each keyframe analysed once, then writes the
-pair's manifest last. It takes paths and options, writes only into its own folder
-(through :mod:`nakawari.io`) and returns a :class:`PairResult`; it never raises for a bad
-pair. The executors call the same function, so the outputs are the same bytes whichever
-runs it.
+``nakawari inbetween A B -o DIR`` do, with the same functions (``cli._common.load_pair``,
+:func:`nakawari.export.match_outputs`, :func:`nakawari.export.inbetween_outputs`) but
+each keyframe analysed once, then writes the pair's manifest last. It takes paths and
+options, writes only into its own folder (through :mod:`nakawari.io`) and returns a
+:class:`PairResult`; it never raises for a bad pair. The executors call the same
+function, so the outputs are the same bytes whichever runs it.
 """
 
 from __future__ import annotations
@@ -111,128 +112,47 @@ class PairResult:
     seconds: float = field(default=0.0, compare=False)
 
 
-def _pair_files(job: PairJob, warnings: list[str]) -> tuple[dict, dict, dict, dict, dict, list[str], dict]:
-    """Everything the pair writes, computed in memory (no output written yet)."""
-    from .. import export
-    from .. import inbetween as ib
-    from .. import io as nio
-    from ..cli._cmd_match import _constraints_from
-    from ..export._animation import encode_gif, encode_mp4
-    from ..export._svg import COORDINATES_NOTE, animated_svg, frame_svg
-    from ..pipeline import analyse_frame, correspond, pair_of
-
-    opts = job.options
-    paths = {"a": job.a, "b": job.b}
-    images = {side: nio.read_image(p) for side, p in paths.items()}
-    if images["a"].shape != images["b"].shape:
-        ha, wa = images["a"].shape[:2]
-        hb, wb = images["b"].shape[:2]
-        raise nio.InputError(f"{job.b}: expected the size of {job.a} ({wa}x{ha}), got {wb}x{hb}")
-    frames = {}
-    for side, path in paths.items():
-        try:
-            frames[side] = analyse_frame(images[side], preset=opts.preset)
-        except ValueError as err:
-            raise nio.InputError(f"{path}: {err}") from None
-    fa, fb = frames["a"], frames["b"]
-    sha = {side: nio.file_sha256(p) for side, p in paths.items()}
-    corr, found = nio.read_corrections(job.folder, sha_a=sha["a"], sha_b=sha["b"])
-    warnings.extend(found)
-    constraints = _constraints_from(corr, fa.labeling.n, fb.labeling.n, warnings.append)
-    result = correspond(fa, fb, method=opts.method, constraints=constraints, features=pair_of(fa, fb))
-    m = result.matching
-    # --- what `nakawari match` writes
-    doc = nio.correspondence_document(
-        frames={s: {"path": Path(p).resolve(), "sha256": sha[s]} for s, p in paths.items()},
-        labelings={"a": fa.labeling, "b": fb.labeling},
-        strokes={"a": fa.strokes, "b": fb.strokes},
-        correspondence=result,
-        method=opts.method,
-        preset=opts.preset,
-    )
-    pictures = {
-        "areas.png": export.areas_figure(fa.labeling, fb.labeling, m),
-        "strokes.png": export.strokes_figure(
-            fa.labeling.labels.shape, fa.strokes, fb.labeling.labels.shape, fb.strokes, result.strokes
-        ),
-    }
-    labels = {"a": fa.labeling.labels, "b": fb.labeling.labels}
-    # --- what `nakawari inbetween` writes (mirrors cli/_cmd_inbetween.py's cmd_inbetween)
-    plan = ib.plan_inbetween(fa, fb, result, interp=opts.interp)
-    times = list(opts.times)
-    drawn = ib.inbetween_frames(plan, times, unmatched=opts.unmatched, render=opts.render, keys=(images["a"], images["b"]))
-    key_a = ib.interpolate(plan, 0.0)
-    key_b = ib.interpolate(plan, 1.0)
-    ids = {tr.id: (tr.stroke_a, tr.stroke_b) for tr in plan.tracks}
-    width = max(2, len(str(len(times))))
-    files: dict[str, bytes | str] = {}
-    frame_rows = []
-    for k, (t, (strokes, image)) in enumerate(zip(times, drawn), start=1):
-        stem = f"inbetween_{k:0{width}d}"
-        files[f"{stem}.png"] = nio.encode_png(image)
-        files[f"{stem}.svg"] = frame_svg(strokes, title=f"{stem} t={t:.4f}", stroke_ids=ids)
-        frame_rows.append({"png": f"{stem}.png", "svg": f"{stem}.svg", "t": round(t, 6)})
-    files["strokes_a.svg"] = frame_svg(key_a, title="key A strokes", stroke_ids=ids)
-    files["strokes_b.svg"] = frame_svg(key_b, title="key B strokes", stroke_ids=ids)
-    drawings = [images["a"], *[im for _, im in drawn], images["b"]]
-    hold = 1.0 / opts.fps * opts.on
-    files["animation.gif"] = encode_gif(drawings, durations_ms=[1000.0 * hold] * len(drawings))
-    sequence = ib.exposure(len(drawings), on=opts.on)
-    files["animation.mp4"] = encode_mp4([drawings[i] for i in sequence.tolist()], fps=opts.fps)
-    files["animation.svg"] = animated_svg(
-        [key_a, *[s for s, _ in drawn], key_b], [hold] * len(drawings), title="nakawari inbetween"
-    )
-    proximity = [[tr.stroke_a, tr.stroke_b] for tr in plan.tracks if tr.source == "proximity"]
-    ib_manifest = {
-        "format": "nakawari.inbetween",
-        "version": 1,
-        "coordinates": "SVG paths: " + COORDINATES_NOTE,
-        "keys": {s: {"path": str(Path(p).resolve()), "sha256": sha[s]} for s, p in paths.items()},
-        "size": {"width": int(images["a"].shape[1]), "height": int(images["a"].shape[0])},
-        "method": opts.method,
-        "preset": opts.preset,
-        "interp": opts.interp,
-        "ease": opts.ease,
-        "spacing": None if opts.spacing is None else list(opts.spacing),
-        "unmatched_mode": opts.unmatched,
-        "render": opts.render,
-        "fps": opts.fps,
-        "on": opts.on,
-        "frames": frame_rows,
-        "sequence": ["key_a" if i == 0 else "key_b" if i == len(drawings) - 1 else frame_rows[i - 1]["png"]
-                     for i in sequence.tolist()],
-        "stroke_pairs": len(result.strokes.pairs),
-        "proximity_pairs": proximity,
-        "unmatched": {"a": list(plan.unmatched_a), "b": list(plan.unmatched_b)},
-    }  # fmt: skip
-    return doc, labels, pictures, files, ib_manifest, [r["png"] for r in frame_rows], sha
-
-
 def _write_pair(job: PairJob, warnings: list[str]) -> tuple[str, ...]:
+    """Compute everything in memory, then write the pair's folder, its manifest last."""
     from .. import io as nio
+    from ..cli._common import load_pair
+    from ..export import InbetweenOptions, inbetween_outputs, match_outputs
     from ..io import _batch as bio
-    from ..io._inbetween import INBETWEEN_MANIFEST, write_inbetween_outputs
+    from ..pipeline import correspond, pair_of
     from ._manifest import corrections_sha256, manifest_document
 
-    doc, labels, pictures, files, ib_manifest, frames, sha = _pair_files(job, warnings)
+    def say(message: str) -> None:
+        if message.startswith("warning: "):
+            warnings.append(message[len("warning: "):])
+
+    o = job.options
     folder = Path(job.folder)
+    frames, keys, constraints = load_pair(job.a, job.b, folder, preset=o.preset, same_size=True, say=say)
+    fa, fb = frames["a"], frames["b"]
+    result = correspond(fa, fb, method=o.method, constraints=constraints, features=pair_of(fa, fb))
+    doc, labels, pictures = match_outputs(fa, fb, result, keys=keys, method=o.method, preset=o.preset)
+    options = InbetweenOptions(
+        times=o.times, method=o.method, preset=o.preset, interp=o.interp, ease=o.ease, spacing=o.spacing,
+        unmatched=o.unmatched, render=o.render, fps=o.fps, on=o.on,
+    )  # fmt: skip
+    files, ib_manifest, _ = inbetween_outputs(fa, fb, result, keys=keys, options=options)
     # The old manifest goes first: from here until the new one is written, the pair is
     # incomplete, so a run killed in between redoes it.
     bio.remove_file(folder / bio.BATCH_MANIFEST)
     nio.write_match_outputs(folder, doc, labels, pictures)
-    write_inbetween_outputs(folder, files, ib_manifest)
-    written = [nio.CORRESPONDENCE, *(f"labels_{s}.png" for s in labels), *pictures, *files, INBETWEEN_MANIFEST]
-    outputs = {name: nio.file_sha256(folder / name) for name in written}
+    nio.write_inbetween_outputs(folder, files, ib_manifest)
+    written = [nio.CORRESPONDENCE, *(f"labels_{s}.png" for s in labels), *pictures, *files, nio.INBETWEEN_MANIFEST]
+    frame_files = [row["png"] for row in ib_manifest["frames"]]
     manifest = manifest_document(
         pair=job.name,
-        keys={s: {"name": Path(p).name, "sha256": sha[s]} for s, p in (("a", job.a), ("b", job.b))},
-        options=job.options.document(),
+        keys={side: {"name": Path(p).name, "sha256": keys[side]["sha256"]} for side, p in (("a", job.a), ("b", job.b))},
+        options=o.document(),
         corrections=corrections_sha256(doc["corrections"]),
-        frames=frames,
-        outputs=outputs,
-    )
+        frames=frame_files,
+        outputs={name: nio.file_sha256(folder / name) for name in written},
+    )  # fmt: skip
     bio.write_json(folder / bio.BATCH_MANIFEST, manifest)
-    return tuple(frames)
+    return tuple(frame_files)
 
 
 def run_pair(job: PairJob) -> PairResult:
