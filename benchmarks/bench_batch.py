@@ -135,7 +135,7 @@ def main() -> None:
             if not row["nakawari"].startswith(str(snapshot)):
                 raise RuntimeError(f"the run imported {row['nakawari']}, not the snapshot in {snapshot}")
             row.update(workers=k, load_before=load, load_after=os.getloadavg()[0],
-                       cpu_ours=ours, cpu_other=max(0.0, busy - ours) / ((os.cpu_count() or 1) * wall))  # fmt: skip
+                       cpu_ours=ours / wall, cpu_other=max(0.0, busy - ours) / ((os.cpu_count() or 1) * wall))  # fmt: skip
             rows.append(row)
             digests[k] = _digest(out)
             print(f"workers {k}: {row}", file=sys.stderr)
@@ -148,14 +148,14 @@ def main() -> None:
     others = [r["cpu_other"] for r in rows]
     table = [
         "| workers | pairs | pairs phase (s) | pairs/min | s per pair in its worker | sequence + report (s) | total (s) "
-        "| pairs/min incl. sequence | peak RSS, batch process (MB) | peak RSS, largest child (MB) | CPU used by others |",
-        "|---:|---:|---:|---:|---:|---:|---:|---:|---:|---:|---:|",
+        "| pairs/min incl. sequence | peak RSS, batch process (MB) | peak RSS, largest child (MB) | cores used by the run | CPU used by others |",
+        "|---:|---:|---:|---:|---:|---:|---:|---:|---:|---:|---:|---:|",
     ]
     for r in rows:
         table.append(
             f"| {r['workers']} | {r['pairs']} | {r['pairs_s']:.1f} | {60 * r['pairs'] / r['pairs_s']:.2f} "
             f"| {r['mean_pair_s']:.1f} | {r['sequence_s']:.1f} | {r['total_s']:.1f} "
-            f"| {60 * r['pairs'] / r['total_s']:.2f} | {r['rss_self_mb']:.0f} | {r['rss_children_mb']:.0f} | {100 * r['cpu_other']:.0f} % |"
+            f"| {60 * r['pairs'] / r['total_s']:.2f} | {r['rss_self_mb']:.0f} | {r['rss_children_mb']:.0f} | {r['cpu_ours']:.2f} | {100 * r['cpu_other']:.0f} % |"
         )
     failed = sum(r["failed"] for r in rows)
     shared = max(others) > 0.05
@@ -177,6 +177,7 @@ def main() -> None:
         "sequence included). A rerun on the finished OUT (every pair complete: keyframes, options, corrections "
         f"and every output file hashed again) skipped {rerun['skipped']} pairs and took {rerun['total_s']:.1f} s.",
         "",
+        "*Cores used by the run*: its CPU time (`RUSAGE_CHILDREN` of this script) over its wall time. "
         "*CPU used by others*: the share of the machine's CPU time (all cores, over the run's wall time) spent "
         "by processes other than this benchmark's, from `/proc/stat` less the run's own `RUSAGE_CHILDREN`. "
         + (f"The machine was shared with other engineers' work (up to {100 * max(others):.0f} % of its CPU), so "
