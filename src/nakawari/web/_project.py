@@ -203,9 +203,10 @@ def export_inbetweens(
     interp: str | None = None,
     unmatched: str = "fade",
 ) -> list[str]:
-    """Run ``nakawari inbetween A B -o out_dir`` with the session's matcher and options.
+    """Write what ``nakawari inbetween A B -o out_dir`` writes, from the session's frames
+    and its current (corrected) correspondence, with the session's matcher and options.
 
-    The command reads the corrections the session saved in the folder, so its outputs
+    The outputs
     (``inbetween_NN.png/.svg``, ``strokes_a/b.svg``, ``animation.gif/.mp4/.svg``,
     ``inbetween.json``) show the corrected correspondence. Edits wait while it runs.
 
@@ -221,29 +222,33 @@ def export_inbetweens(
     ValueError
         Bad options (checked by :meth:`Session.preview`'s rules).
     """
-    from ..cli import _parser
-    from ..inbetween import DEFAULT_INTERP
+    from ..export import InbetweenOptions, inbetween_outputs
+    from ..inbetween import DEFAULT_INTERP, parse_spacing
 
     interp = interp or DEFAULT_INTERP
-    preview_times(count=count, spacing=spacing, ease=ease, interp=interp, unmatched=unmatched)
+    times = preview_times(count=count, spacing=spacing, ease=ease, interp=interp, unmatched=unmatched)
     out = Path(out_dir)
     with session.lock:
         for side in ("a", "b"):
             path = session.frames[side]["path"]
             if not Path(path).is_file() or nio.file_sha256(path) != session.frames[side]["sha256"]:
                 raise nio.InputError(f"{path}: keyframe {side.upper()} changed on disk since the UI opened it; restart nakawari ui")
+        if session.fa.image.shape != session.fb.image.shape:
+            raise ValueError("keyframes: inbetweens need keyframes of one size")
         session.save_now()
-        argv = ["inbetween", session.frames["a"]["path"], session.frames["b"]["path"], "-o", str(out),
-                "--method", session.method, "--preset", session.preset, "--ease", ease, "--interp", interp,
-                "--unmatched", unmatched, "-q"]
-        argv += ["--spacing", spacing] if spacing else ["-n", str(count or 3)]
-        try:
-            args = _parser().parse_args(argv)
-        except SystemExit:
-            raise ValueError(f"options: not accepted by nakawari inbetween: {' '.join(argv[5:])}") from None
-        code = args.func(args)
-        if code != 0:
-            raise nio.InputError(f"nakawari inbetween: exit code {code}")
+        options = InbetweenOptions(
+            times=tuple(float(t) for t in times),
+            method=session.method,
+            preset=session.preset,
+            interp=interp,
+            ease=ease,
+            spacing=parse_spacing(spacing) if spacing else None,
+            unmatched=unmatched,
+        )
+        keys = {side: {"path": Path(session.frames[side]["path"]).resolve(), "sha256": session.frames[side]["sha256"]}
+                for side in ("a", "b")}  # fmt: skip
+        files, manifest, _ = inbetween_outputs(session.fa, session.fb, session.result, keys=keys, options=options)
+        nio.write_inbetween_outputs(out, files, manifest)
     return exported_files(out)
 
 
