@@ -17,12 +17,14 @@ from __future__ import annotations
 
 import argparse
 import hashlib
+import io
 import json
 import os
 import resource
 import shutil
 import subprocess
 import sys
+import tarfile
 import tempfile
 import time
 from pathlib import Path
@@ -79,6 +81,21 @@ def _ours_s() -> float:
     return r.ru_utime + r.ru_stime
 
 
+def _snapshot(tmp: Path) -> tuple[Path, str]:
+    """``src/nakawari`` of the committed HEAD extracted under ``tmp``, and what it is."""
+    try:
+        head = subprocess.run(["git", "rev-parse", "--short", "HEAD"], cwd=ROOT, capture_output=True, text=True,
+                              check=True).stdout.strip()  # fmt: skip
+        archive = subprocess.run(["git", "archive", "--format=tar", "HEAD", "src/nakawari"], cwd=ROOT,
+                                 capture_output=True, check=True).stdout  # fmt: skip
+    except (OSError, subprocess.CalledProcessError):
+        shutil.copytree(ROOT / "src" / "nakawari", tmp / "src" / "nakawari", ignore=shutil.ignore_patterns("__pycache__"))
+        return tmp / "src", "a copy of the working tree's `src/` (git unavailable)"
+    with tarfile.open(fileobj=io.BytesIO(archive)) as tar:
+        tar.extractall(tmp, filter="data")
+    return tmp / "src", f"`src/` of commit {head} exactly (`git archive`; uncommitted changes in the working tree left out)"
+
+
 def _digest(root: Path) -> dict[str, str]:
     return {
         p.relative_to(root).as_posix(): hashlib.sha256(p.read_bytes()).hexdigest()
@@ -115,10 +132,9 @@ def main() -> None:
     started = time.perf_counter()
     rows, digests = [], {}
     with tempfile.TemporaryDirectory(prefix="nakawari-bench-batch-") as tmp:
-        # Every run imports one snapshot of src/, so that edits made meanwhile in the
-        # working tree (other engineers share it) cannot change the code under test.
-        snapshot = Path(tmp) / "src"
-        shutil.copytree(ROOT / "src" / "nakawari", snapshot / "nakawari", ignore=shutil.ignore_patterns("__pycache__"))
+        # Every run imports one snapshot of src/ (the committed HEAD), so that edits made
+        # meanwhile in the working tree (other engineers share it) cannot change the code.
+        snapshot, code = _snapshot(Path(tmp))
         env = {**os.environ, "PYTHONPATH": str(snapshot)}
         keys = Path(tmp) / "keys"
         keys.mkdir()
@@ -166,7 +182,7 @@ def main() -> None:
         "subprocess, into a fresh OUT. *Pairs phase*: wall time from the start of the run to the last pair's "
         "result, including starting the worker processes; *s per pair in its worker*: mean wall time of one "
         "pair job; *sequence + report*: assembling `OUT/sequence/`, encoding `sequence.mp4` and writing the "
-        "report. All runs import one copy of `src/` taken when the benchmark starts. Peak RSS (`ru_maxrss`): of the batch process, in which the pairs run with 1 worker, and of its "
+        f"report. Code measured: {code}, the same for every run. Peak RSS (`ru_maxrss`): of the batch process, in which the pairs run with 1 worker, and of its "
         "largest child process: the worker processes with 2, and the ffmpeg encoders that imageio-ffmpeg starts "
         "for `animation.mp4` and `sequence.mp4` (with 1 worker, these are its only children).",
         "",
