@@ -30,15 +30,21 @@ import cv2
 import numpy as np
 from scipy.spatial import cKDTree
 
+from ._flow import flow_ends, ink_ratio, key_flows, loose_ink, trust
 from ._motion import AreaMotions, _inverse, apply, estimate_motions
 from ._vertex import align_pair, arc_lengths, resample
 
-__all__ = ["INTERPS", "UNMATCHED", "Inbetweening", "StrokeFrame", "Track", "interpolate", "opacity", "plan_inbetween", "track_positions"]
+__all__ = ["INTERPS", "UNMATCHED", "Inbetweening", "StrokeFrame", "Track", "interpolate", "opacity", "plan_inbetween", "track_positions", "vertex_opacity"]
 
 #: Interpolation modes; the first is the default.
 INTERPS: tuple[str, ...] = ("motion", "linear")
 #: What unmatched strokes do in the inbetweens.
 UNMATCHED: tuple[str, ...] = ("fade", "hold", "hide")
+#: Forward-backward flow error (px) up to which a vertex follows the flow, and from which it
+#: does not at all.
+_FLOW_GOOD, _FLOW_BAD = 3.0, 8.0
+_FLOW_GOOD_LOOSE, _FLOW_BAD_LOOSE = 10.0, 25.0
+_OUTLIER = 2.0
 
 
 @dataclass(frozen=True)
@@ -66,6 +72,15 @@ class Track:
     source : str
         ``"correspondence"`` for a pair of the stroke correspondence, ``"proximity"`` for
         two leftover strokes paired here because A's, moved by its areas, lies on B's.
+    flow : (K,) float64 or None
+        Per vertex, how much the keys' optical flow decided its other end (1) rather than
+        the stroke correspondence and the areas' motion (0); see :func:`plan_inbetween`.
+        Where it is 1 the vertex travels in a straight line instead of on its areas' arc.
+        None: 0 everywhere.
+    found : (K,) float64 or None
+        For an unmatched stroke, per vertex, how surely the flow found its line in the other
+        key; there it does not fade (nor hold or hide): it is in both keys, only the tracer
+        or the correspondence missed it. None: 0 everywhere.
     """
 
     id: str
@@ -80,6 +95,8 @@ class Track:
     motion: np.ndarray
     weights: np.ndarray
     source: str = "correspondence"
+    flow: np.ndarray | None = None
+    found: np.ndarray | None = None
 
     @property
     def kind(self) -> str:
@@ -97,6 +114,10 @@ class Inbetweening:
     tracks: tuple[Track, ...]
     motions: AreaMotions
     interp: str
+    #: (f_ab, f_ba): the keys' optical flow, (H, W, 2) float32 (row, col), or None.
+    flows: tuple[np.ndarray, np.ndarray] | None = None
+    #: (ink_a, ink_b): each key's ink no track carries, (H, W, 3) uint8, or None.
+    loose: tuple[np.ndarray, np.ndarray] | None = None
 
     @property
     def unmatched_a(self) -> tuple[int, ...]:
@@ -160,7 +181,9 @@ def _check_interp(interp: str) -> str:
     return interp
 
 
-def plan_inbetween(fa, fb, correspondence, *, interp: str = "motion", spacing: float = 2.0) -> Inbetweening:
+def plan_inbetween(
+    fa, fb, correspondence, *, interp: str = "motion", spacing: float = 2.0, flow: bool = True
+) -> Inbetweening:
     """Build the stroke tracks of a key pair.
 
     Parameters
@@ -173,6 +196,9 @@ def plan_inbetween(fa, fb, correspondence, *, interp: str = "motion", spacing: f
         One of :data:`INTERPS`.
     spacing : float
         Vertex spacing in px along the tracks.
+    flow : bool
+        In ``"motion"``, let the vertices follow the keys' optical flow where it is
+        consistent both ways (see ``_flow``); False keeps the areas' motion alone.
 
     Returns
     -------
@@ -222,6 +248,10 @@ def plan_inbetween(fa, fb, correspondence, *, interp: str = "motion", spacing: f
         wt[: len(ks)] = ws
         return idx, wt
 
+    flows = greys = None
+    if interp == "motion" and flow:
+        flows = key_flows(fa.image, fb.image)
+        greys = (cv2.cvtColor(fa.image, cv2.COLOR_RGB2GRAY), cv2.cvtColor(fb.image, cv2.COLOR_RGB2GRAY))
     for ka, kb in pairs.tolist():
         sa, sb = by_a[ka], by_b[kb]
         ks = candidates(sa.regions)
@@ -302,7 +332,64 @@ def plan_inbetween(fa, fb, correspondence, *, interp: str = "motion", spacing: f
         idx, wt = pack(ks, ws)
         tracks.append(Track(f"b{s.id}", 0, s.id, back, pts, wid.copy(), wid, col.copy(), col, idx, wt))
     tracks.sort(key=lambda tr: (tr.stroke_a == 0, tr.stroke_a or tr.stroke_b))
-    return Inbetweening(shape=tuple(int(v) for v in la.labels.shape), tracks=tuple(tracks), motions=motions, interp=interp)
+    loose = None
+    if flows is not None:
+        tracks = _follow_flow(tracks, flows, greys, motions.matrices, lw=lw)
+        loose = (loose_ink(fa.image, strokes_a), loose_ink(fb.image, strokes_b))
+    return Inbetweening(
+        shape=tuple(int(v) for v in la.labels.shape), tracks=tuple(tracks), motions=motions, interp=interp,
+        flows=flows, loose=loose,
+    )  # fmt: skip
+
+
+def _follow_flow(tracks: list[Track], flows, greys, matrices: np.ndarray, *, lw: float) -> list[Track]:
+    """Tracks whose vertices follow the optical flow where it can be trusted.
+
+    For a track with a stroke of A, each vertex's end in B becomes ``w e_flow + (1 - w) e``
+    (``e`` the track's end, ``e_flow`` where the flow A -> B takes the vertex, ``w`` from
+    :func:`trust` on the forward-backward error); a track of B alone moves its start in A
+    the same way, with the flow B -> A. ``w`` is kept as :attr:`Track.flow`: where the flow
+    is trusted the vertex travels in a straight line (the flow is only trusted where the
+    keys differ little, and a straight line is what it says).
+
+    The flow is trusted up to ``_FLOW_GOOD`` px of error and not from ``_FLOW_BAD`` px on;
+    more loosely (``_FLOW_GOOD_LOOSE``, ``_FLOW_BAD_LOOSE``) for an unmatched stroke, which
+    has no end but its areas' motion, and for a matched pair that its own areas' motion
+    contradicts (B's vertices lie a median of more than ``_OUTLIER`` line widths + 2 px from
+    where the motion takes A's: the correspondence paired two different lines). An unmatched
+    stroke also records in :attr:`Track.found` where the flow found ink in the other key:
+    there it does not fade. (Over blank paper the flow is zero both ways, consistent but
+    meaningless for that question.)
+    """
+    out = []
+    far = _OUTLIER * lw + 2.0
+    for tr in tracks:
+        forward = bool(tr.stroke_a)
+        src, other = (tr.points_a, tr.points_b) if forward else (tr.points_b, tr.points_a)
+        fwd, bwd = flows if forward else flows[::-1]
+        ends, err = flow_ends(src, fwd, bwd)
+        good, bad = _FLOW_GOOD_LOOSE, _FLOW_BAD_LOOSE
+        if tr.kind == "matched":
+            rigid = tr.points_b
+            if tr.motion[0] >= 0:
+                pairs = [(k, w) for k, w in zip(tr.motion.tolist(), tr.weights.tolist()) if k >= 0 and w > 0]
+                rigid = sum(w * apply(matrices[k], tr.points_a) for k, w in pairs)
+            if float(np.median(np.hypot(*(rigid - tr.points_b).T))) <= far:
+                good, bad = _FLOW_GOOD, _FLOW_BAD
+        w = trust(err, good=good, bad=bad)
+        found = None
+        if tr.kind != "matched":
+            own, oth = greys if forward else greys[::-1]
+            found = trust(err, ink_ratio(own, oth, src, ends), good=good, bad=bad)
+        if not w.any():
+            out.append(tr)
+            continue
+        moved = w[:, None] * ends + (1.0 - w[:, None]) * other
+        if forward:
+            out.append(replace(tr, points_b=moved, flow=w, found=found))
+        else:
+            out.append(replace(tr, points_a=moved, flow=w, found=found))
+    return out
 
 
 def _pair_leftovers(pred_a: list[np.ndarray], pts_b: list[np.ndarray], *, tol: float, min_len: float) -> list[tuple[int, int]]:
@@ -364,6 +451,16 @@ def opacity(kind: str, t: float, unmatched: str) -> float:
     return 0.0
 
 
+def vertex_opacity(track: Track, t: float, unmatched: str) -> np.ndarray:
+    """(K,) opacity of each vertex of ``track`` at time ``t``: :func:`opacity`, raised to 1
+    where the optical flow found the line of an unmatched stroke in the other key."""
+    op = opacity(track.kind, t, unmatched)
+    n = len(track.points_a)
+    if track.found is None or track.kind == "matched" or not 0.0 < t < 1.0:
+        return np.full(n, op)
+    return track.found + (1.0 - track.found) * op
+
+
 def track_positions(plan: Inbetweening, t: float) -> tuple[np.ndarray, ...]:
     """(K, 2) vertex positions (row, col) of every track at time ``t``, in track order."""
     mt = plan.motions.at(t) if plan.interp == "motion" and len(plan.motions.areas) and 0.0 < t < 1.0 else None
@@ -385,6 +482,9 @@ def track_positions(plan: Inbetweening, t: float) -> tuple[np.ndarray, ...]:
                     now += w * apply(mt[k], xa)
                     end += w * apply(m1[k], xa)
             x = now + t * (tr.points_b - end)
+            if tr.flow is not None:
+                f = tr.flow[:, None]
+                x = (1.0 - f) * x + f * ((1.0 - t) * xa + t * tr.points_b)
         out.append(x)
     return tuple(out)
 
@@ -415,7 +515,7 @@ def interpolate(plan: Inbetweening, t: float, *, unmatched: str = "fade") -> Str
         raise ValueError(f"t: expected a time in [0, 1], got {t!r}")
     ids, pts_out, wid_out, cols, ops = [], [], [], [], []
     for tr, x in zip(plan.tracks, track_positions(plan, t)):
-        op = opacity(tr.kind, t, unmatched)
+        op = float(vertex_opacity(tr, t, unmatched).mean()) if len(x) else opacity(tr.kind, t, unmatched)
         if op <= 0.0:
             continue
         ids.append(tr.id)

@@ -4,10 +4,12 @@ Re-drawing the strokes (:func:`render_frame`) loses what the tracer does not kee
 exact line edges, texture, tiny marks. Here every pixel near a stroke at time t takes the
 displacement of the nearest track vertex (a Voronoi partition of the vertices at t, from
 OpenCV's labelled distance transform) and samples key A at ``x - (v_t - v_A)`` and key B at
-``x - (v_t - v_B)``. The two are mixed by their ink (darkness per channel): a matched stroke
-with weights ``1 - t`` and ``t``, an unmatched one from its own key only, times its opacity
-(fade, hold or hide, as for the strokes). Pixels farther than half the local line width
-plus 2 px from every vertex are paper.
+``x - (v_t - v_B)``. Each key has its own partition, of the vertices of the tracks that carry
+its pixels (matched and its own unmatched ones), so an unmatched stroke of A and one of B
+that the flow brings to the same place both give their ink. The two are added by their ink
+(darkness per channel): a matched stroke with weights ``1 - t`` and ``t``, an unmatched one
+from its own key only, times its opacity (fade, hold or hide, as for the strokes). Pixels
+farther than half the local line width plus 2 px from every vertex are paper.
 """
 
 from __future__ import annotations
@@ -16,7 +18,7 @@ import cv2
 import numpy as np
 
 from .. import _cv
-from ._interp import UNMATCHED, Inbetweening, opacity, track_positions
+from ._interp import UNMATCHED, Inbetweening, track_positions, vertex_opacity
 
 __all__ = ["warp_frame"]
 
@@ -58,54 +60,96 @@ def warp_frame(
     t = float(t)
     out = np.empty((h, w, 3), np.uint8)
     out[:] = np.asarray(background, np.uint8)
-    pos, da, db, wa, wb, rad = [], [], [], [], [], []
+    # per key: the tracks that carry its pixels, their vertices at t and in the key, ink weights
+    sides: list[tuple[np.ndarray, list, list, list, list]] = [(image_a, [], [], [], []), (image_b, [], [], [], [])]
     for tr, x in zip(plan.tracks, track_positions(plan, t)):
-        op = opacity(tr.kind, t, unmatched)
-        if op <= 0.0 or len(x) == 0:
+        op = vertex_opacity(tr, t, unmatched)
+        if len(x) == 0 or not op.any():
             continue
-        n = len(x)
-        pos.append(x)
-        da.append(x - tr.points_a)
-        db.append(x - tr.points_b)
+        rad = np.maximum(tr.widths_a, tr.widths_b) / 2.0 + 2.0
         if tr.kind == "matched":
-            wa.append(np.full(n, 1.0 - t))
-            wb.append(np.full(n, t))
-        elif tr.kind == "a_only":
-            wa.append(np.full(n, op))
-            wb.append(np.zeros(n))
+            parts = ((0, tr.points_a, np.full(len(x), 1.0 - t)), (1, tr.points_b, np.full(len(x), t)))
         else:
-            wa.append(np.zeros(n))
-            wb.append(np.full(n, op))
-        rad.append(np.maximum(tr.widths_a, tr.widths_b) / 2.0 + 2.0)
-    if not pos:
+            # an unmatched stroke gives its own key's ink with its opacity, less where the flow
+            # found its line in the other key, which gives the rest
+            f = np.zeros(len(x)) if tr.found is None else tr.found
+            own, other = (0, 1) if tr.kind == "a_only" else (1, 0)
+            u = t if own == 0 else 1.0 - t  # the other key's share where the flow found the line
+            parts = ((own, (tr.points_a, tr.points_b)[own], op - f * u), (other, (tr.points_a, tr.points_b)[other], f * u))
+        for side, key_pts, weight in parts:
+            if not weight.any():
+                continue
+            _, pos, disp, wt, rd = sides[side]
+            pos.append(x)
+            disp.append(x - key_pts)
+            wt.append(weight)
+            rd.append(rad)
+    loose = _loose(plan, t, unmatched)
+    pts = [np.vstack(sd[1]) for sd in sides if sd[1]]
+    if not pts:
+        if loose is not None:
+            out[:] = np.clip(np.rint(np.asarray(background, np.float32) - loose), 0, 255).astype(np.uint8)
         return out
-    p = np.vstack(pos)
-    da, db = np.vstack(da), np.vstack(db)
-    wa, wb, rad = np.concatenate(wa), np.concatenate(wb), np.concatenate(rad)
-    pad = int(np.ceil(rad.max())) + 1
-    r0, c0 = (max(0, int(v) - pad) for v in np.floor(p.min(0)))
-    r1 = min(h, int(np.ceil(p[:, 0].max())) + pad + 1)
-    c1 = min(w, int(np.ceil(p[:, 1].max())) + pad + 1)
+    allp = np.vstack(pts)
+    pad = int(np.ceil(max(float(np.concatenate(sd[4]).max()) for sd in sides if sd[4]))) + 1
+    r0, c0 = (max(0, int(v) - pad) for v in np.floor(allp.min(0)))
+    r1 = min(h, int(np.ceil(allp[:, 0].max())) + pad + 1)
+    c1 = min(w, int(np.ceil(allp[:, 1].max())) + pad + 1)
     if r0 >= r1 or c0 >= c1:
         return out
+    gr, gc = np.mgrid[r0:r1, c0:c1].astype(np.float32)
+    ink = np.zeros((r1 - r0, c1 - c0, 3), np.float32)
+    covered = np.zeros((r1 - r0, c1 - c0), bool)
+    for image, pos, disp, wt, rd in sides:
+        if not pos:
+            continue
+        p, d, weight, rad = np.vstack(pos), np.vstack(disp), np.concatenate(wt), np.concatenate(rd)
+        v, dist = _voronoi(p, r0, c0, r1, c1)
+        band = dist <= rad[v]
+        src_r = gr - d[v, 0].astype(np.float32)
+        src_c = gc - d[v, 1].astype(np.float32)
+        sample = cv2.remap(image, src_c, src_r, cv2.INTER_LINEAR, borderMode=cv2.BORDER_REPLICATE)  # (x, y) maps
+        ink += (255.0 - sample.astype(np.float32)) * (weight[v].astype(np.float32) * band)[:, :, None]
+        covered |= band
+    paper = np.asarray(background, np.float32)
+    if loose is not None:
+        full = loose
+        full[r0:r1, c0:c1][covered] += ink[covered]
+        return np.clip(np.rint(paper - full), 0, 255).astype(np.uint8)
+    value = np.clip(np.rint(paper - ink), 0, 255).astype(np.uint8)
+    sub = out[r0:r1, c0:c1]
+    sub[covered] = value[covered]
+    return out
+
+
+def _voronoi(p: np.ndarray, r0: int, c0: int, r1: int, c1: int) -> tuple[np.ndarray, np.ndarray]:
+    """Index of the nearest of the points ``p`` (row, col) and its distance, for every pixel
+    of the window ``[r0, r1) x [c0, c1)``. Where several points fall on one pixel, the first
+    (lowest index) wins."""
     rr = np.clip(np.rint(p[:, 0]).astype(np.int64), r0, r1 - 1) - r0
     cc = np.clip(np.rint(p[:, 1]).astype(np.int64), c0, c1 - 1) - c0
     seeds = np.zeros((r1 - r0, c1 - c0), np.int64)
-    # where several vertices fall on one pixel, the first track (lowest index) wins
     order = np.arange(len(p))[::-1]
     seeds[rr[order], cc[order]] = order + 1
     dist, nearest = _cv.nearest_core(seeds > 0, seeds)
-    v = nearest - 1
-    band = dist <= rad[v]
-    gr, gc = np.mgrid[r0:r1, c0:c1].astype(np.float32)
-    ink = np.zeros((r1 - r0, c1 - c0, 3), np.float32)
-    for image, disp, weight in ((image_a, da, wa), (image_b, db, wb)):
-        src_r = (gr - disp[v, 0].astype(np.float32))
-        src_c = (gc - disp[v, 1].astype(np.float32))
-        sample = cv2.remap(image, src_c, src_r, cv2.INTER_LINEAR, borderMode=cv2.BORDER_REPLICATE)  # (x, y) maps
-        ink += (255.0 - sample.astype(np.float32)) * weight[v].astype(np.float32)[:, :, None]
-    paper = np.asarray(background, np.float32)
-    value = np.clip(np.rint(paper - ink), 0, 255).astype(np.uint8)
-    sub = out[r0:r1, c0:c1]
-    sub[band] = value[band]
+    return nearest - 1, dist
+
+
+def _loose(plan: Inbetweening, t: float, unmatched: str) -> np.ndarray | None:
+    """(H, W, 3) float32 ink at time t of the keys' marks no track carries, moved halfway
+    along the optical flow like a flow inbetween (key A sampled at ``x + t f_ba(x)``, key B
+    at ``x + (1 - t) f_ab(x)``, weights ``1 - t`` and ``t``); None without flow."""
+    if plan.flows is None or plan.loose is None:
+        return None
+    h, w = plan.shape
+    gr, gc = np.mgrid[0:h, 0:w].astype(np.float32)
+    f_ab, f_ba = plan.flows
+    out = np.zeros((h, w, 3), np.float32)
+    for ink, flow, s, weight in ((plan.loose[0], f_ba, t, 1.0 - t), (plan.loose[1], f_ab, 1.0 - t, t)):
+        if weight <= 0.0:
+            continue
+        src_r = gr + np.float32(s) * flow[:, :, 0]
+        src_c = gc + np.float32(s) * flow[:, :, 1]
+        moved = cv2.remap(ink, src_c, src_r, cv2.INTER_LINEAR, borderMode=cv2.BORDER_CONSTANT, borderValue=0)
+        out += moved.astype(np.float32) * np.float32(weight)
     return out
