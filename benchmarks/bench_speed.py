@@ -76,6 +76,18 @@ def child(folder: str) -> None:
         per_method[method] = best
     m = match(la, lb, pf, method=DEFAULT_METHOD, depth_a=da, depth_b=db)
     times["match"] = per_method[DEFAULT_METHOD]
+    # re-solving after one user correction, as the UI does: features reused, one pair of
+    # the automatic result swapped for a wrong one that the user forces
+    from nakawari.match import Constraints
+
+    (a1, b1), (_, b2) = m.pairs[1].tolist(), m.pairs[2].tolist()
+    fix = Constraints(forced=((a1, b2),), forbidden=((a1, b1),))
+    best = np.inf
+    for _ in range(5):
+        t = time.perf_counter()
+        match(la, lb, pf, method=DEFAULT_METHOD, depth_a=da, depth_b=db, constraints=fix)
+        best = min(best, time.perf_counter() - t)
+    out["resolve"] = best
     t = time.perf_counter()
     sa, sb = trace_strokes(la), trace_strokes(lb)
     match_strokes(sa, sb, m, la, lb)
@@ -109,7 +121,7 @@ def run_child(folder: Path, repeat: int) -> dict:
     out = dict(runs[0])
     for key in ("times", "match_per_method"):
         out[key] = {k: min(r[key][k] for r in runs) for k in runs[0][key]}
-    for key in ("ref_read_both", "ref_akaze_one_frame", "ref_connected_components", "rss_imports_mb"):
+    for key in ("ref_read_both", "ref_akaze_one_frame", "ref_connected_components", "rss_imports_mb", "resolve"):
         out[key] = min(r[key] for r in runs)
     out["rss_peak_mb"] = max(r["rss_peak_mb"] for r in runs)
     return out
@@ -205,6 +217,16 @@ def main() -> None:
             f"| {size[1]}x{size[0]} | {r['ref_read_both']:.3f} | {r['ref_akaze_one_frame']:.3f} | "
             f"{r['ref_connected_components']:.4f} |"
         )
+    lines += [
+        "",
+        f"Re-solving after one user correction (method `{method}`, features reused, one pair of the "
+        "automatic result replaced by a forced wrong one; best of 5 calls, seconds), as the correction UI does:",
+        "",
+        "| frame | areas A/B | re-solve |",
+        "|---|---:|---:|",
+    ]
+    for size, r in by_size:
+        lines.append(f"| {size[1]}x{size[0]} | {r['areas'][0]}/{r['areas'][1]} | {r['resolve']:.3f} |")
     lines += [
         "",
         "Growth with the number of areas at 1920x1080 (`generate_many_areas(n, seed=0)`); seconds. "
