@@ -21,7 +21,7 @@ import numpy as np
 __all__ = ["FLOW_SIDE", "flow_ends", "ink_ratio", "key_flows", "loose_ink", "sample", "trust"]
 
 #: The flow runs on copies scaled to at most this many pixels on the long side.
-FLOW_SIDE = 1280
+FLOW_SIDE = 1024
 
 
 def _grey(image: np.ndarray) -> np.ndarray:
@@ -98,14 +98,13 @@ def flow_ends(points: np.ndarray, forward: np.ndarray, backward: np.ndarray) -> 
 def ink_ratio(own: np.ndarray, other: np.ndarray, points: np.ndarray, ends: np.ndarray) -> np.ndarray:
     """(K,) ink of the other key at ``ends`` over the own key's ink at ``points``.
 
-    ``own`` and ``other`` are grey keys; the other key's ink is its darkest value within
-    1 px (a 3x3 minimum), so a flow end half a pixel off the line still finds it. The flow
+    ``own`` and ``other`` are grey keys (float32); pass the other one's 3x3 minimum (cv2.erode)
+    so that a flow end half a pixel off the line still finds it. The flow
     over blank paper is zero both ways, hence consistent: this is what says whether the line
     is really there in the other key.
     """
-    ink_own = 255.0 - sample(np.ascontiguousarray(own, np.float32)[:, :, None], points)[:, 0]
-    dark = cv2.erode(np.ascontiguousarray(other), np.ones((3, 3), np.uint8)).astype(np.float32)
-    ink_other = 255.0 - sample(dark[:, :, None], ends)[:, 0]
+    ink_own = 255.0 - sample(own[:, :, None], points)[:, 0]
+    ink_other = 255.0 - sample(other[:, :, None], ends)[:, 0]
     return ink_other / np.maximum(ink_own, 1.0)
 
 
@@ -137,31 +136,40 @@ def trust(error: np.ndarray, ratio: np.ndarray | None = None, *, good: float, ba
     return w
 
 
-def loose_ink(image: np.ndarray, strokes: tuple, *, margin: float = 2.0) -> np.ndarray:
+def loose_ink(
+    image: np.ndarray, strokes: tuple, flow: np.ndarray, *, margin: float = 2.0, floor: int = 24
+) -> tuple[np.ndarray, tuple[int, int, int, int] | None]:
     """The ink of a key that no traced stroke carries: faint or tiny marks the tracer left.
 
-    Ink is ``255 - value`` per channel; pixels within half the local line width plus
-    ``margin`` px of a stroke vertex are cleared (the strokes' tracks carry them).
+    Ink is ``255 - value`` per channel; pixels within half the stroke's widest line plus
+    ``margin`` px of a stroke are cleared (the strokes' tracks carry them), and so is ink
+    below ``floor`` (paper noise).
 
     Returns
     -------
-    (H, W, 3) uint8
+    ink : (H, W, 3) uint8
+    box : (r0, c0, r1, c1) or None
+        The pixels that can receive that ink when it moves along ``flow`` (the other key's
+        flow towards this one, (H, W, 2) row, col): its bounding box grown by the largest
+        displacement there; None when there is no loose ink.
     """
     h, w = image.shape[:2]
-    ink = 255 - np.asarray(image, np.uint8)
-    pts = [s.points for s in strokes if len(s.points)]
-    if not pts:
-        return ink
-    p = np.vstack(pts)
-    rad = np.concatenate([np.asarray(s.widths, np.float64) / 2.0 + margin for s in strokes if len(s.points)])
-    rr = np.clip(np.rint(p[:, 0]).astype(np.int64), 0, h - 1)
-    cc = np.clip(np.rint(p[:, 1]).astype(np.int64), 0, w - 1)
-    seeds = np.zeros((h, w), np.int64)
-    seeds[rr, cc] = np.arange(1, len(p) + 1)
-    core = seeds > 0
-    dist, vor = cv2.distanceTransformWithLabels(
-        (~core).astype(np.uint8), cv2.DIST_L2, cv2.DIST_MASK_5, labelType=cv2.DIST_LABEL_PIXEL
-    )
-    nearest = seeds[core][vor - 1] - 1
-    ink[dist <= rad[nearest]] = 0
-    return ink
+    image = np.ascontiguousarray(image, np.uint8)
+    covered = np.zeros((h, w), np.uint8)
+    for s in strokes:
+        if len(s.points) == 0:
+            continue
+        xy = np.rint(s.points[:, ::-1]).astype(np.int32).reshape(-1, 1, 2)  # (x, y) at the cv call
+        thick = max(1, int(np.ceil(2.0 * (float(np.max(s.widths)) / 2.0 + margin))))
+        cv2.polylines(covered, [xy], False, 1, thickness=thick)
+    darkest = cv2.min(cv2.min(image[:, :, 0], image[:, :, 1]), image[:, :, 2])
+    keep = (darkest <= 255 - floor) & (covered == 0)
+    ink = np.zeros((h, w, 3), np.uint8)
+    if not keep.any():
+        return ink, None
+    ink[keep] = 255 - image[keep]
+    c0, r0, bw, bh = cv2.boundingRect(keep.astype(np.uint8))  # (x, y, w, h) at the cv call
+    f = np.ascontiguousarray(flow[r0 : r0 + bh, c0 : c0 + bw])
+    reach = int(np.ceil(max(abs(v) for v in cv2.minMaxLoc(f[:, :, 0])[:2] + cv2.minMaxLoc(f[:, :, 1])[:2]))) + 2
+    box = (max(0, r0 - reach), max(0, c0 - reach), min(h, r0 + bh + reach), min(w, c0 + bw + reach))
+    return ink, box

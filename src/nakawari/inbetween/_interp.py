@@ -116,8 +116,9 @@ class Inbetweening:
     interp: str
     #: (f_ab, f_ba): the keys' optical flow, (H, W, 2) float32 (row, col), or None.
     flows: tuple[np.ndarray, np.ndarray] | None = None
-    #: (ink_a, ink_b): each key's ink no track carries, (H, W, 3) uint8, or None.
-    loose: tuple[np.ndarray, np.ndarray] | None = None
+    #: ((ink_a, box_a), (ink_b, box_b)): each key's ink no track carries, (H, W, 3) uint8,
+    #: and the box (r0, c0, r1, c1) it can move into (None: no such ink), or None.
+    loose: tuple[tuple[np.ndarray, tuple | None], tuple[np.ndarray, tuple | None]] | None = None
 
     @property
     def unmatched_a(self) -> tuple[int, ...]:
@@ -251,7 +252,8 @@ def plan_inbetween(
     flows = greys = None
     if interp == "motion" and flow:
         flows = key_flows(fa.image, fb.image)
-        greys = (cv2.cvtColor(fa.image, cv2.COLOR_RGB2GRAY), cv2.cvtColor(fb.image, cv2.COLOR_RGB2GRAY))
+        greys = tuple(cv2.cvtColor(k.image, cv2.COLOR_RGB2GRAY).astype(np.float32) for k in (fa, fb))
+        greys = greys + tuple(cv2.erode(g, np.ones((3, 3), np.uint8)) for g in greys)  # and their 3x3 minima
     for ka, kb in pairs.tolist():
         sa, sb = by_a[ka], by_b[kb]
         ks = candidates(sa.regions)
@@ -335,7 +337,7 @@ def plan_inbetween(
     loose = None
     if flows is not None:
         tracks = _follow_flow(tracks, flows, greys, motions.matrices, lw=lw)
-        loose = (loose_ink(fa.image, strokes_a), loose_ink(fb.image, strokes_b))
+        loose = (loose_ink(fa.image, strokes_a, flows[1]), loose_ink(fb.image, strokes_b, flows[0]))
     return Inbetweening(
         shape=tuple(int(v) for v in la.labels.shape), tracks=tuple(tracks), motions=motions, interp=interp,
         flows=flows, loose=loose,
@@ -379,7 +381,7 @@ def _follow_flow(tracks: list[Track], flows, greys, matrices: np.ndarray, *, lw:
         w = trust(err, good=good, bad=bad)
         found = None
         if tr.kind != "matched":
-            own, oth = greys if forward else greys[::-1]
+            own, oth = (greys[0], greys[3]) if forward else (greys[1], greys[2])
             found = trust(err, ink_ratio(own, oth, src, ends), good=good, bad=bad)
         if not w.any():
             out.append(tr)

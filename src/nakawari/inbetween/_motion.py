@@ -218,7 +218,8 @@ def _fit_area(
         m, cost = _icp(p, q, m, dist, max(tol, 3.0 * cost0), tol, cap)
         if cost < best_cost - 1e-9:
             best, best_cost = m, cost
-    if prior is not None:
+    turn = abs((_params(best)[0] - _params(prior)[0] + np.pi) % (2 * np.pi) - np.pi) if prior is not None else 0.0
+    if prior is not None and turn > np.pi / 8:
         # a symmetric shape (a circle, an ellipse) fits as well at other rotations: keep the
         # rotation of its neighbour unless another one fits clearly better
         cost0, m = start(*_params(prior))

@@ -84,42 +84,61 @@ def warp_frame(
             disp.append(x - key_pts)
             wt.append(weight)
             rd.append(rad)
-    loose = _loose(plan, t, unmatched)
+    track_box = None  # the window round the tracks
     pts = [np.vstack(sd[1]) for sd in sides if sd[1]]
-    if not pts:
-        if loose is not None:
-            out[:] = np.clip(np.rint(np.asarray(background, np.float32) - loose), 0, 255).astype(np.uint8)
+    if pts:
+        allp = np.vstack(pts)
+        pad = int(np.ceil(max(float(np.concatenate(sd[4]).max()) for sd in sides if sd[4]))) + 1
+        r0, c0 = (max(0, int(v) - pad) for v in np.floor(allp.min(0)))
+        r1 = min(h, int(np.ceil(allp[:, 0].max())) + pad + 1)
+        c1 = min(w, int(np.ceil(allp[:, 1].max())) + pad + 1)
+        if r0 < r1 and c0 < c1:
+            track_box = (r0, c0, r1, c1)
+    loose = _loose_parts(plan, t)
+    boxes = [b for b in [track_box] + [part[0] for part in loose] if b is not None]
+    if not boxes:
         return out
-    allp = np.vstack(pts)
-    pad = int(np.ceil(max(float(np.concatenate(sd[4]).max()) for sd in sides if sd[4]))) + 1
-    r0, c0 = (max(0, int(v) - pad) for v in np.floor(allp.min(0)))
-    r1 = min(h, int(np.ceil(allp[:, 0].max())) + pad + 1)
-    c1 = min(w, int(np.ceil(allp[:, 1].max())) + pad + 1)
-    if r0 >= r1 or c0 >= c1:
-        return out
-    gr, gc = np.mgrid[r0:r1, c0:c1].astype(np.float32)
-    ink = np.zeros((r1 - r0, c1 - c0, 3), np.float32)
-    covered = np.zeros((r1 - r0, c1 - c0), bool)
+    win = (min(b[0] for b in boxes), min(b[1] for b in boxes), max(b[2] for b in boxes), max(b[3] for b in boxes))
+    ink = np.zeros((win[2] - win[0], win[3] - win[1], 3), np.float32)
+    for part in loose:
+        _loose_ink(ink, win, *part)
+    if track_box is not None:
+        _track_ink(ink, win, sides, *track_box)
+    np.subtract(np.asarray(background, np.float32), ink, out=ink)
+    np.clip(ink, 0.0, 255.0, out=ink)
+    out[win[0] : win[2], win[1] : win[3]] = cv2.convertScaleAbs(ink)  # rounds to uint8
+    return out
+
+
+def _track_ink(ink: np.ndarray, win: tuple[int, int, int, int], sides: list, r0: int, c0: int, r1: int, c1: int) -> None:
+    """Add the keys' ink carried by the tracks, inside the window [r0, r1) x [c0, c1), to
+    ``ink`` (which covers ``win``)."""
     for image, pos, disp, wt, rd in sides:
         if not pos:
             continue
         p, d, weight, rad = np.vstack(pos), np.vstack(disp), np.concatenate(wt), np.concatenate(rd)
         v, dist = _voronoi(p, r0, c0, r1, c1)
-        band = dist <= rad[v]
-        src_r = gr - d[v, 0].astype(np.float32)
-        src_c = gc - d[v, 1].astype(np.float32)
-        sample = cv2.remap(image, src_c, src_r, cv2.INTER_LINEAR, borderMode=cv2.BORDER_REPLICATE)  # (x, y) maps
-        ink += (255.0 - sample.astype(np.float32)) * (weight[v].astype(np.float32) * band)[:, :, None]
-        covered |= band
-    paper = np.asarray(background, np.float32)
-    if loose is not None:
-        full = loose
-        full[r0:r1, c0:c1][covered] += ink[covered]
-        return np.clip(np.rint(paper - full), 0, 255).astype(np.uint8)
-    value = np.clip(np.rint(paper - ink), 0, 255).astype(np.uint8)
-    sub = out[r0:r1, c0:c1]
-    sub[covered] = value[covered]
-    return out
+        rr, cc = np.nonzero(dist <= rad[v])  # the band round the strokes, only there
+        if len(rr) == 0:
+            continue
+        vv = v[rr, cc]
+        rr += r0
+        cc += c0
+        sample = _sample_points(image, rr - d[vv, 0], cc - d[vv, 1])
+        ink[rr - win[0], cc - win[1]] += (255.0 - sample) * weight[vv].astype(np.float32)[:, None]
+
+
+def _sample_points(image: np.ndarray, rows: np.ndarray, cols: np.ndarray) -> np.ndarray:
+    """(N, 3) float32 bilinear samples of an RGB image at (row, col) points."""
+    n = len(rows)
+    width = 1024  # cv2.remap wants maps under 32767 on each side
+    height = -(-n // width)
+    maps = np.zeros((2, height * width), np.float32)
+    maps[0, :n] = cols
+    maps[1, :n] = rows
+    out = cv2.remap(image, maps[0].reshape(height, width), maps[1].reshape(height, width), cv2.INTER_LINEAR,
+                    borderMode=cv2.BORDER_REPLICATE)  # (x, y) maps  # fmt: skip
+    return out.reshape(-1, 3)[:n].astype(np.float32)
 
 
 def _voronoi(p: np.ndarray, r0: int, c0: int, r1: int, c1: int) -> tuple[np.ndarray, np.ndarray]:
@@ -135,21 +154,29 @@ def _voronoi(p: np.ndarray, r0: int, c0: int, r1: int, c1: int) -> tuple[np.ndar
     return nearest - 1, dist
 
 
-def _loose(plan: Inbetweening, t: float, unmatched: str) -> np.ndarray | None:
-    """(H, W, 3) float32 ink at time t of the keys' marks no track carries, moved halfway
-    along the optical flow like a flow inbetween (key A sampled at ``x + t f_ba(x)``, key B
-    at ``x + (1 - t) f_ab(x)``, weights ``1 - t`` and ``t``); None without flow."""
+def _loose_parts(plan: Inbetweening, t: float) -> list[tuple]:
+    """(box, ink, flow, s, weight) for each key with ink no track carries (see
+    :func:`_loose_ink`); none when the plan has no flow."""
     if plan.flows is None or plan.loose is None:
-        return None
-    h, w = plan.shape
-    gr, gc = np.mgrid[0:h, 0:w].astype(np.float32)
+        return []
     f_ab, f_ba = plan.flows
-    out = np.zeros((h, w, 3), np.float32)
-    for ink, flow, s, weight in ((plan.loose[0], f_ba, t, 1.0 - t), (plan.loose[1], f_ab, 1.0 - t, t)):
-        if weight <= 0.0:
-            continue
-        src_r = gr + np.float32(s) * flow[:, :, 0]
-        src_c = gc + np.float32(s) * flow[:, :, 1]
-        moved = cv2.remap(ink, src_c, src_r, cv2.INTER_LINEAR, borderMode=cv2.BORDER_CONSTANT, borderValue=0)
-        out += moved.astype(np.float32) * np.float32(weight)
-    return out
+    parts = []
+    for (ink, box), flow, s, weight in ((plan.loose[0], f_ba, t, 1.0 - t), (plan.loose[1], f_ab, 1.0 - t, t)):
+        if weight > 0.0 and box is not None:
+            parts.append((box, ink, flow, s, weight))
+    return parts
+
+
+def _loose_ink(
+    out: np.ndarray, win: tuple[int, int, int, int], box: tuple[int, int, int, int], ink: np.ndarray, flow: np.ndarray,
+    s: float, weight: float,
+) -> None:
+    """Add a key's loose ink, moved along the optical flow like a flow inbetween (key A
+    sampled at ``x + t f_ba(x)``, key B at ``x + (1 - t) f_ab(x)``, weights ``1 - t`` and
+    ``t``), over ``box``, to ``out`` (which covers ``win``)."""
+    r0, c0, r1, c1 = box
+    gr, gc = np.mgrid[r0:r1, c0:c1].astype(np.float32)
+    src_r = gr + np.float32(s) * flow[r0:r1, c0:c1, 0]
+    src_c = gc + np.float32(s) * flow[r0:r1, c0:c1, 1]
+    moved = cv2.remap(ink, src_c, src_r, cv2.INTER_LINEAR, borderMode=cv2.BORDER_CONSTANT, borderValue=0)  # (x, y) maps
+    out[r0 - win[0] : r1 - win[0], c0 - win[1] : c1 - win[1]] += moved.astype(np.float32) * np.float32(weight)
