@@ -176,9 +176,11 @@ def _gray(image: np.ndarray, channel: str) -> np.ndarray:
 def estimate_line_width(line: np.ndarray) -> float:
     """Estimate the typical width in px of the lines in a boolean line mask.
 
-    The width at a ridge pixel of the distance transform (a pixel at least as far from
-    the ground as its 8 neighbours: the middle of a line) is ``2 * d - 1``, where ``d`` is
-    its distance to the nearest non-line pixel; the estimate is the median over the ridge.
+    The width at a skeleton pixel is ``2 * d - 1`` where ``d`` is its distance to the
+    nearest non-line pixel; the estimate is the median over the skeleton. (The ridge of
+    the distance transform, which needs no thinning, reads anti-aliased 3 px lines as
+    3 px instead of 1.8 px here, which picks a 3x3 median that costs 2% of colour-transfer
+    accuracy on the synthetic cuts: measured, so the skeleton stays.)
 
     >>> m = np.zeros((20, 20), bool); m[:, 8:11] = True
     >>> estimate_line_width(m)
@@ -187,8 +189,8 @@ def estimate_line_width(line: np.ndarray) -> float:
     if not line.any():
         return 0.0
     dist = _cv.distance_to_zero(line)
-    ridge = line & (dist >= cv2.dilate(dist, np.ones((3, 3), np.uint8)))
-    vals = dist[ridge] if ridge.any() else dist[line]
+    sk = _cv.skeleton(line)
+    vals = dist[sk] if sk.any() else dist[line]
     return float(max(1.0, np.round(2.0 * np.median(vals) - 1.0, 1)))
 
 
