@@ -23,6 +23,7 @@ from ._warp import warp_frame
 __all__ = sorted(
     [
         "DEFAULT_INTERP",
+        "DEFAULT_RENDER",
         "EASES",
         "INTERPS",
         "RENDERS",
@@ -50,8 +51,10 @@ __all__ = sorted(
 DEFAULT_INTERP = INTERPS[0]
 
 
-#: Raster renderers of :func:`inbetween_frames`; the first is the default.
+#: Raster renderers of :func:`inbetween_frames`.
 RENDERS: tuple[str, ...] = ("strokes", "warp")
+#: The renderer used when none is named: the keys' own pixels, moved along the tracks.
+DEFAULT_RENDER = "warp"
 
 
 def inbetween_frames(
@@ -59,7 +62,7 @@ def inbetween_frames(
     times: np.ndarray | list[float],
     *,
     unmatched: str = "fade",
-    render: str = "strokes",
+    render: str = DEFAULT_RENDER,
     keys: tuple[np.ndarray, np.ndarray] | None = None,
 ) -> tuple[tuple[StrokeFrame, np.ndarray], ...]:
     """Strokes and raster image of the inbetween at each time.
@@ -73,10 +76,12 @@ def inbetween_frames(
     unmatched : str
         One of :data:`UNMATCHED`.
     render : str
-        One of :data:`RENDERS`: ``"strokes"`` draws the strokes anew (:func:`render_frame`),
-        ``"warp"`` moves the keys' pixels along them (:func:`warp_frame`, needs ``keys``).
+        One of :data:`RENDERS`: ``"warp"`` (the default) moves the keys' own pixels along the
+        tracks (:func:`warp_frame`), keeping their exact lines, texture and marks the tracer
+        left out; ``"strokes"`` draws the strokes anew (:func:`render_frame`), clean lines
+        of the traced widths.
     keys : (image_a, image_b), optional
-        The keys (RGB uint8), for ``render="warp"``.
+        The keys (RGB uint8) for ``render="warp"``; by default the plan's own.
 
     Returns
     -------
@@ -84,8 +89,9 @@ def inbetween_frames(
     """
     if render not in RENDERS:
         raise ValueError(f"render: expected one of {', '.join(RENDERS)}, got {render!r}")
-    if render == "warp" and keys is None:
-        raise ValueError("keys: expected the two key images for render='warp', got None")
+    if render == "warp" and keys is None and plan.keys is None:
+        raise ValueError("keys: expected the two key images for render='warp' (the plan has none), got None")
+    keys = keys if keys is not None else plan.keys
     out = []
     for t in np.asarray(times, np.float64).tolist():
         frame = interpolate(plan, t, unmatched=unmatched)

@@ -141,9 +141,9 @@ def loose_ink(
 ) -> tuple[np.ndarray, tuple[int, int, int, int] | None]:
     """The ink of a key that no traced stroke carries: faint or tiny marks the tracer left.
 
-    Ink is ``255 - value`` per channel; pixels within half the stroke's widest line plus
-    ``margin`` px of a stroke are cleared (the strokes' tracks carry them), and so is ink
-    below ``floor`` (paper noise).
+    Ink is ``255 - value`` per channel; pixels within half the local line width plus
+    ``margin`` px of a stroke vertex are cleared (the strokes' tracks carry them: the warp
+    renderer's band), and so is ink below ``floor`` (paper noise).
 
     Returns
     -------
@@ -155,15 +155,27 @@ def loose_ink(
     """
     h, w = image.shape[:2]
     image = np.ascontiguousarray(image, np.uint8)
-    covered = np.zeros((h, w), np.uint8)
-    for s in strokes:
-        if len(s.points) == 0:
-            continue
-        xy = np.rint(s.points[:, ::-1]).astype(np.int32).reshape(-1, 1, 2)  # (x, y) at the cv call
-        thick = max(1, int(np.ceil(2.0 * (float(np.max(s.widths)) / 2.0 + margin))))
-        cv2.polylines(covered, [xy], False, 1, thickness=thick)
     darkest = cv2.min(cv2.min(image[:, :, 0], image[:, :, 1]), image[:, :, 2])
-    keep = (darkest <= 255 - floor) & (covered == 0)
+    keep = darkest <= 255 - floor
+    pts = [s.points for s in strokes if len(s.points)]
+    if pts and keep.any():
+        # the band the tracks carry: within half the local width + margin of a vertex
+        p = np.vstack(pts)
+        rad = np.concatenate([np.asarray(s.widths, np.float64) / 2.0 + margin for s in strokes if len(s.points)])
+        reach = int(np.ceil(rad.max())) + 1
+        r0, c0 = (max(0, int(v) - reach) for v in np.floor(p.min(0)))
+        r1 = min(h, int(np.ceil(p[:, 0].max())) + reach + 1)
+        c1 = min(w, int(np.ceil(p[:, 1].max())) + reach + 1)
+        rr = np.clip(np.rint(p[:, 0]).astype(np.int64), r0, r1 - 1) - r0
+        cc = np.clip(np.rint(p[:, 1]).astype(np.int64), c0, c1 - 1) - c0
+        seeds = np.zeros((r1 - r0, c1 - c0), np.int64)
+        seeds[rr, cc] = np.arange(1, len(p) + 1)
+        core = seeds > 0
+        dist, vor = cv2.distanceTransformWithLabels(
+            (~core).astype(np.uint8), cv2.DIST_L2, cv2.DIST_MASK_5, labelType=cv2.DIST_LABEL_PIXEL
+        )
+        nearest = seeds[core][vor - 1] - 1
+        keep[r0:r1, c0:c1] &= dist > rad[nearest]
     ink = np.zeros((h, w, 3), np.uint8)
     if not keep.any():
         return ink, None

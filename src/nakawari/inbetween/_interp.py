@@ -116,6 +116,8 @@ class Inbetweening:
     interp: str
     #: (f_ab, f_ba): the keys' optical flow, (H, W, 2) float32 (row, col), or None.
     flows: tuple[np.ndarray, np.ndarray] | None = None
+    #: (image_a, image_b): the keys (RGB uint8), for the warp renderer, or None.
+    keys: tuple[np.ndarray, np.ndarray] | None = None
     #: ((ink_a, box_a), (ink_b, box_b)): each key's ink no track carries, (H, W, 3) uint8,
     #: and the box (r0, c0, r1, c1) it can move into (None: no such ink), or None.
     loose: tuple[tuple[np.ndarray, tuple | None], tuple[np.ndarray, tuple | None]] | None = None
@@ -340,7 +342,7 @@ def plan_inbetween(
         loose = (loose_ink(fa.image, strokes_a, flows[1]), loose_ink(fb.image, strokes_b, flows[0]))
     return Inbetweening(
         shape=tuple(int(v) for v in la.labels.shape), tracks=tuple(tracks), motions=motions, interp=interp,
-        flows=flows, loose=loose,
+        flows=flows, keys=(fa.image, fb.image), loose=loose,
     )  # fmt: skip
 
 

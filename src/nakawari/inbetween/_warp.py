@@ -26,8 +26,8 @@ __all__ = ["warp_frame"]
 def warp_frame(
     plan: Inbetweening,
     t: float,
-    image_a: np.ndarray,
-    image_b: np.ndarray,
+    image_a: np.ndarray | None = None,
+    image_b: np.ndarray | None = None,
     *,
     unmatched: str = "fade",
     background: tuple[int, int, int] = (255, 255, 255),
@@ -40,8 +40,8 @@ def warp_frame(
         From :func:`plan_inbetween`.
     t : float
         Time in [0, 1].
-    image_a, image_b : (H, W, 3) uint8
-        The keys (RGB), of the plan's size.
+    image_a, image_b : (H, W, 3) uint8, optional
+        The keys (RGB), of the plan's size; by default the plan's own (:attr:`Inbetweening.keys`).
     unmatched : str
         One of :data:`UNMATCHED`.
     background : (int, int, int)
@@ -52,6 +52,11 @@ def warp_frame(
     (H, W, 3) uint8 RGB
     """
     h, w = plan.shape
+    if image_a is None or image_b is None:
+        if plan.keys is None:
+            raise ValueError("image_a, image_b: expected the two key images (the plan has none), got None")
+        image_a = plan.keys[0] if image_a is None else image_a
+        image_b = plan.keys[1] if image_b is None else image_b
     for name, im in (("image_a", image_a), ("image_b", image_b)):
         if im.shape != (h, w, 3) or im.dtype != np.uint8:
             raise ValueError(f"{name}: expected ({h}, {w}, 3) uint8, got {im.shape} {im.dtype}")
