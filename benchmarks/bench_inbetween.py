@@ -12,15 +12,19 @@ Methods, all in the same run on the same pairs:
 * ``crossfade``: the average of the two keys;
 * ``flow``: OpenCV DIS optical flow (medium preset) both ways, each key warped halfway
   along its flow and the two averaged;
-* ``linear``: nakawari's stroke tracks, vertex positions blended directly;
-* ``motion``: nakawari's default, strokes following their areas' motion on arcs, drawn anew;
-* ``motion+warp``: the same tracks, the keys' own pixels moved along them (``--render warp``).
+* ``linear``: nakawari's stroke tracks, vertex positions blended directly, strokes drawn;
+* ``default``: nakawari's defaults (``interp="motion"``, renderer ``"warp"``): strokes
+  follow their areas' motion on arcs, and the keys' optical flow where it is consistent
+  both ways; the keys' own pixels are moved along the tracks;
+* ``motion+strokes``: the same tracks, strokes drawn anew (``--render strokes``);
+* ``no flow``: the default without the flow (``plan_inbetween(..., flow=False)``): the
+  areas' motion and the stroke correspondence alone.
 
 The nakawari methods use the pipeline's defaults (labeling preset, matcher, unmatched
 strokes fading). Speed: the time to build the tracks and render 10 inbetweens of a
-1920x1080 pair, after the frames are analysed and matched.
+1920x1080 pair, after the frames are analysed and matched, with each renderer.
 
-Usage: ``python benchmarks/bench_inbetween.py [--count 20] [--kinds ca,cb,cc,cd] [--no-real]``
+Usage: ``python benchmarks/bench_inbetween.py [--count 20] [--kinds ca,cb,cc,cd] [--no-real] [--no-write]``
 """
 
 from __future__ import annotations
@@ -39,6 +43,8 @@ sys.path.insert(0, str(Path(__file__).resolve().parent))
 from _report import DATA, update_section  # noqa: E402
 
 from nakawari.inbetween import (  # noqa: E402
+    DEFAULT_INTERP,
+    DEFAULT_RENDER,
     frame_times,
     inbetween_frames,
     interpolate,
@@ -51,8 +57,9 @@ from nakawari.match import DEFAULT_METHOD  # noqa: E402
 from nakawari.pipeline import analyse_frame, correspond  # noqa: E402
 from nakawari.synth import generate_case  # noqa: E402
 
-METHODS = ("crossfade", "flow", "linear", "motion", "motion+warp")
+METHODS = ("crossfade", "flow", "linear", "default", "motion+strokes", "no flow")
 BASELINES = ("crossfade", "flow", "linear")
+DEFAULT = "default"
 
 
 def line_pixels(image: np.ndarray, threshold: int) -> np.ndarray:
@@ -93,13 +100,20 @@ def flow_middle(a: np.ndarray, b: np.ndarray) -> np.ndarray:
 def nakawari_middles(a: np.ndarray, b: np.ndarray) -> tuple[dict[str, np.ndarray], dict[str, int]]:
     fa, fb = analyse_frame(a), analyse_frame(b)
     corr = correspond(fa, fb, method=DEFAULT_METHOD)
-    out, info = {}, {}
-    for interp in ("linear", "motion"):
-        plan = plan_inbetween(fa, fb, corr, interp=interp)
-        out[interp] = render_frame(interpolate(plan, 0.5))
-        if interp == "motion":
-            out["motion+warp"] = warp_frame(plan, 0.5, a, b)
-        info = {"tracks": len(plan.tracks), "unmatched": len(plan.unmatched_a) + len(plan.unmatched_b)}
+    out = {}
+    lin = plan_inbetween(fa, fb, corr, interp="linear")
+    out["linear"] = render_frame(interpolate(lin, 0.5))
+    plan = plan_inbetween(fa, fb, corr)  # the defaults
+    out["default"] = inbetween_frames(plan, [0.5])[0][1]
+    out["motion+strokes"] = render_frame(interpolate(plan, 0.5))
+    out["no flow"] = warp_frame(plan_inbetween(fa, fb, corr, flow=False), 0.5)
+    followed = np.concatenate([tr.flow for tr in plan.tracks if tr.flow is not None] or [np.zeros(0)])
+    n_vertices = sum(len(tr.points_a) for tr in plan.tracks)
+    info = {
+        "tracks": len(plan.tracks),
+        "unmatched": len(plan.unmatched_a) + len(plan.unmatched_b),
+        "flow_share": float(followed.sum() / max(n_vertices, 1)),
+    }
     return out, info
 
 
@@ -110,36 +124,54 @@ def evaluate(a: np.ndarray, b: np.ndarray, truth: np.ndarray, threshold: int) ->
     return {m: chamfer(frames[m], truth, threshold) for m in METHODS}, info
 
 
-def speed(repeats: int = 5) -> tuple[float, float, float, float]:
-    """Medians over ``repeats`` runs on a 1920x1080 pair: (plan s, 10 frames s, total wall s,
-    total CPU s of this process). CPU time is what the work costs when the machine is shared."""
+def speed(repeats: int = 5) -> dict[str, tuple[float, float, float, float]]:
+    """Medians over ``repeats`` runs on a 1920x1080 pair, per renderer: (plan s, 10 frames s,
+    total wall s, total CPU s of this process). CPU time is what the work costs when the
+    machine is shared."""
     case = generate_case("cb", seed=0, size=(1080, 1920))
     fa, fb = analyse_frame(case.a), analyse_frame(case.b)
     corr = correspond(fa, fb, method=DEFAULT_METHOD)
     times = frame_times(count=10)
-    rows = []
-    for _ in range(repeats):
-        c0 = time.process_time()
-        t0 = time.perf_counter()
-        plan = plan_inbetween(fa, fb, corr)
-        t1 = time.perf_counter()
-        inbetween_frames(plan, times)
-        t2 = time.perf_counter()
-        rows.append((t1 - t0, t2 - t1, t2 - t0, time.process_time() - c0))
-    return tuple(float(np.median([r[k] for r in rows])) for k in range(4))
+    out = {}
+    for render in (DEFAULT_RENDER, "strokes"):
+        rows = []
+        for _ in range(repeats):
+            c0 = time.process_time()
+            t0 = time.perf_counter()
+            plan = plan_inbetween(fa, fb, corr)
+            t1 = time.perf_counter()
+            inbetween_frames(plan, times, render=render)
+            t2 = time.perf_counter()
+            rows.append((t1 - t0, t2 - t1, t2 - t0, time.process_time() - c0))
+        out[render] = tuple(float(np.median([r[k] for r in rows])) for k in range(4))
+    return out
 
 
-def _table(rows: dict[str, list[dict[str, float]]]) -> str:
-    head = "| data | pairs | " + " | ".join(METHODS) + " | motion best on |\n|---|---|" + "---|" * (len(METHODS) + 1)
+def _table(rows: dict[str, list[dict[str, float]]], stat) -> str:
+    head = "| data | pairs | " + " | ".join(METHODS) + " |\n|---|---|" + "---|" * len(METHODS)
     lines = [head]
     for name, results in rows.items():
         if not results:
             continue
-        means = {m: float(np.nanmean([r[m] for r in results])) for m in METHODS}
-        best = min(means.values())
-        cells = [f"**{means[m]:.2f}**" if means[m] == best else f"{means[m]:.2f}" for m in METHODS]
-        wins = sum(1 for r in results if r["motion"] <= min(r[m] for m in BASELINES))
-        lines.append(f"| {name} | {len(results)} | " + " | ".join(cells) + f" | {wins}/{len(results)} |")
+        values = {m: float(stat([r[m] for r in results])) for m in METHODS}
+        best = min(values.values())
+        cells = [f"**{values[m]:.2f}**" if f"{values[m]:.2f}" == f"{best:.2f}" else f"{values[m]:.2f}" for m in METHODS]
+        lines.append(f"| {name} | {len(results)} | " + " | ".join(cells) + " |")
+    return "\n".join(lines)
+
+
+def _wins(rows: dict[str, list[dict[str, float]]]) -> str:
+    head = "| data | default beats every baseline | ... beats flow | ... beats linear | worst pair: default / best baseline |\n|---|---|---|---|---|"
+    lines = [head]
+    for name, results in rows.items():
+        if not results:
+            continue
+        n = len(results)
+        every = sum(1 for r in results if r[DEFAULT] < min(r[m] for m in BASELINES))
+        flow = sum(1 for r in results if r[DEFAULT] < r["flow"])
+        lin = sum(1 for r in results if r[DEFAULT] < r["linear"])
+        worst = max(results, key=lambda r: r[DEFAULT] - min(r[m] for m in BASELINES))
+        lines.append(f"| {name} | {every}/{n} | {flow}/{n} | {lin}/{n} | {worst[DEFAULT]:.2f} / {min(worst[m] for m in BASELINES):.2f} |")
     return "\n".join(lines)
 
 
@@ -174,28 +206,54 @@ def main() -> int:
             extra["atd (real)"].append(info)
             print(clip.name, {k: round(v, 2) for k, v in res.items()}, info, flush=True)
     load = os.getloadavg()[0] if hasattr(os, "getloadavg") else float("nan")
-    plan_s, frames_s, total_s, cpu_s = speed()
-    print(f"speed 1920x1080: plan {plan_s:.3f} s, 10 frames {frames_s:.3f} s, total {total_s:.3f} s, cpu {cpu_s:.3f} s")
+    timing = speed()
+    load_after = os.getloadavg()[0] if hasattr(os, "getloadavg") else float("nan")
+    for render, (plan_s, frames_s, total_s, cpu_s) in timing.items():
+        print(f"speed 1920x1080 {render}: plan {plan_s:.3f} s, 10 frames {frames_s:.3f} s, total {total_s:.3f} s, cpu {cpu_s:.3f} s")
     unmatched = ", ".join(
         f"{k} {np.mean([x['unmatched'] for x in v]):.1f} of {np.mean([x['tracks'] for x in v]):.0f}"
         for k, v in extra.items() if v
     )  # fmt: skip
-    body = f"""Chamfer distance in px between the generated and the true middle frame (mean over
-the pairs; lower is better; bold = best). Synthetic cases: `nakawari.synth.generate_case(kind,
+    share = ", ".join(f"{k} {100 * np.mean([x['flow_share'] for x in v]):.0f} %" for k, v in extra.items() if v)
+    speed_rows = "\n".join(
+        f"| {render}{' (default)' if render == DEFAULT_RENDER else ''} | {p_:.3f} | {f_:.3f} | **{t_:.3f}** | {c_:.3f} |"
+        for render, (p_, f_, t_, c_) in timing.items()
+    )
+    body = f"""Chamfer distance in px between the generated and the true middle frame (lower is better;
+bold = best of the row). Synthetic cases: `nakawari.synth.generate_case(kind,
 seed=0..{args.count - 1}, size=({h}, {w}))`, line pixels darkest channel < 160. Real: the
 `inbetween/atd` triplets (frame2 = truth), line pixels < 200. Matcher `{DEFAULT_METHOD}`, labeling
-preset `default`, unmatched strokes fading. "motion best on" counts the pairs where the motion
-default is at least as good as every baseline (cross-fade, flow, linear).
+preset `default`, unmatched strokes fading. `default` is nakawari's default inbetween
+(`interp="{DEFAULT_INTERP}"`, `render="{DEFAULT_RENDER}"`, the tracks following the optical flow where
+it is consistent both ways); `motion+strokes` draws the same tracks as strokes; `no flow` is the
+default without the flow. Baselines: crossfade, flow (DIS both ways, halfway warp), linear.
 
-{_table(rows)}
+Mean over the pairs:
 
-Unmatched stroke tracks per pair (mean, of all tracks): {unmatched}.
+{_table(rows, np.nanmean)}
 
-Speed, 1920x1080 synthetic `cb` pair, after analysis and matching (median of 5): building the
-tracks {plan_s:.3f} s, interpolating and rendering 10 inbetweens {frames_s:.3f} s, total
-**{total_s:.3f} s** wall clock, {cpu_s:.3f} s CPU time of the process (target < 1 s). The
-machine is shared with other work: the 1-minute load average was {load:.1f} on
-{os.cpu_count()} cores when the timing started.
+Median over the pairs:
+
+{_table(rows, np.nanmedian)}
+
+Pairs where the default is strictly better (lower distance) than the baselines:
+
+{_wins(rows)}
+
+Unmatched stroke tracks per pair (mean, of all tracks): {unmatched}. Share of the default's
+track vertices whose end the optical flow decided: {share}.
+
+Speed, 1920x1080 synthetic `cb` pair, after analysis and matching (median of 5 runs):
+building the tracks (motions, optical flow, vertex correspondence), then interpolating and
+rendering 10 inbetweens (target: total < 1 s).
+
+| renderer | tracks s | 10 frames s | total s | CPU s of the process |
+|---|---|---|---|---|
+{speed_rows}
+
+The machine is shared with other work: the 1-minute load average was {load:.1f} when the
+timing started and {load_after:.1f} when it ended, on {os.cpu_count()} cores (above 1 per core,
+the wall-clock times include waiting for a core; the CPU time does not).
 """
     if not args.no_write:
         update_section("inbetween", "Inbetweening: chamfer distance to the true middle frame, and speed", body)

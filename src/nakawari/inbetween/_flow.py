@@ -10,15 +10,17 @@ start (the forward-backward error) says whether the flow can be trusted there: i
 where both flows found the same line and large where the flow lost it (large motion,
 occlusion). :func:`trust` turns that error into a weight in [0, 1], smoothed along the
 stroke. :func:`loose_ink` is what of a key's ink no traced stroke carries (faint marks the
-tracer left out), which the warp renderer moves along the flow itself.
+tracer left out), which the warp renderer moves along the flow itself, pixel by pixel.
 """
 
 from __future__ import annotations
 
+from dataclasses import dataclass
+
 import cv2
 import numpy as np
 
-__all__ = ["FLOW_SIDE", "flow_ends", "ink_ratio", "key_flows", "loose_ink", "sample", "trust"]
+__all__ = ["FLOW_SIDE", "LooseInk", "flow_ends", "ink_ratio", "key_flows", "loose_ink", "sample", "trust"]
 
 #: The flow runs on copies scaled to at most this many pixels on the long side.
 FLOW_SIDE = 1024
@@ -136,22 +138,36 @@ def trust(error: np.ndarray, ratio: np.ndarray | None = None, *, good: float, ba
     return w
 
 
+@dataclass(frozen=True)
+class LooseInk:
+    """The ink of a key that no traced stroke carries, pixel by pixel.
+
+    Attributes
+    ----------
+    points : (N, 2) float64
+        Pixel centres (row, col).
+    ink : (N, 3) float32
+        ``255 - value`` per channel.
+    shift : (N, 2) float64
+        Displacement to the other key: the optical flow where it is consistent both ways,
+        0 elsewhere (the mark stays, and fades).
+    """
+
+    points: np.ndarray
+    ink: np.ndarray
+    shift: np.ndarray
+
+
 def loose_ink(
-    image: np.ndarray, strokes: tuple, flow: np.ndarray, *, margin: float = 2.0, floor: int = 24
-) -> tuple[np.ndarray, tuple[int, int, int, int] | None]:
+    image: np.ndarray, strokes: tuple, forward: np.ndarray, backward: np.ndarray, *, margin: float = 2.0,
+    floor: int = 24, tol: float = 3.0,
+) -> LooseInk:
     """The ink of a key that no traced stroke carries: faint or tiny marks the tracer left.
 
-    Ink is ``255 - value`` per channel; pixels within half the local line width plus
-    ``margin`` px of a stroke vertex are cleared (the strokes' tracks carry them: the warp
-    renderer's band), and so is ink below ``floor`` (paper noise).
-
-    Returns
-    -------
-    ink : (H, W, 3) uint8
-    box : (r0, c0, r1, c1) or None
-        The pixels that can receive that ink when it moves along ``flow`` (the other key's
-        flow towards this one, (H, W, 2) row, col): its bounding box grown by the largest
-        displacement there; None when there is no loose ink.
+    Pixels within half the local line width plus ``margin`` px of a stroke vertex are left
+    out (the strokes' tracks carry them: the warp renderer's band), and so is ink below
+    ``floor`` (paper noise). ``forward`` is the flow from this key to the other, ``backward``
+    the other way; a mark follows it where the forward-backward error is under ``tol`` px.
     """
     h, w = image.shape[:2]
     image = np.ascontiguousarray(image, np.uint8)
@@ -176,12 +192,8 @@ def loose_ink(
         )
         nearest = seeds[core][vor - 1] - 1
         keep[r0:r1, c0:c1] &= dist > rad[nearest]
-    ink = np.zeros((h, w, 3), np.uint8)
-    if not keep.any():
-        return ink, None
-    ink[keep] = 255 - image[keep]
-    c0, r0, bw, bh = cv2.boundingRect(keep.astype(np.uint8))  # (x, y, w, h) at the cv call
-    f = np.ascontiguousarray(flow[r0 : r0 + bh, c0 : c0 + bw])
-    reach = int(np.ceil(max(abs(v) for v in cv2.minMaxLoc(f[:, :, 0])[:2] + cv2.minMaxLoc(f[:, :, 1])[:2]))) + 2
-    box = (max(0, r0 - reach), max(0, c0 - reach), min(h, r0 + bh + reach), min(w, c0 + bw + reach))
-    return ink, box
+    rows, cols = np.nonzero(keep)
+    points = np.column_stack([rows, cols]).astype(np.float64)
+    ends, err = flow_ends(points, forward, backward)
+    shift = np.where((err < tol)[:, None], ends - points, 0.0)
+    return LooseInk(points=points, ink=(255 - image[rows, cols]).astype(np.float32), shift=shift)

@@ -30,7 +30,7 @@ import cv2
 import numpy as np
 from scipy.spatial import cKDTree
 
-from ._flow import flow_ends, ink_ratio, key_flows, loose_ink, trust
+from ._flow import LooseInk, flow_ends, ink_ratio, key_flows, loose_ink, trust
 from ._motion import AreaMotions, _inverse, apply, estimate_motions
 from ._vertex import align_pair, arc_lengths, resample
 
@@ -118,9 +118,8 @@ class Inbetweening:
     flows: tuple[np.ndarray, np.ndarray] | None = None
     #: (image_a, image_b): the keys (RGB uint8), for the warp renderer, or None.
     keys: tuple[np.ndarray, np.ndarray] | None = None
-    #: ((ink_a, box_a), (ink_b, box_b)): each key's ink no track carries, (H, W, 3) uint8,
-    #: and the box (r0, c0, r1, c1) it can move into (None: no such ink), or None.
-    loose: tuple[tuple[np.ndarray, tuple | None], tuple[np.ndarray, tuple | None]] | None = None
+    #: (loose_a, loose_b): each key's ink no track carries (:class:`LooseInk`), or None.
+    loose: tuple[LooseInk, LooseInk] | None = None
 
     @property
     def unmatched_a(self) -> tuple[int, ...]:
@@ -339,7 +338,7 @@ def plan_inbetween(
     loose = None
     if flows is not None:
         tracks = _follow_flow(tracks, flows, greys, motions.matrices, lw=lw)
-        loose = (loose_ink(fa.image, strokes_a, flows[1]), loose_ink(fb.image, strokes_b, flows[0]))
+        loose = (loose_ink(fa.image, strokes_a, *flows), loose_ink(fb.image, strokes_b, *flows[::-1]))
     return Inbetweening(
         shape=tuple(int(v) for v in la.labels.shape), tracks=tuple(tracks), motions=motions, interp=interp,
         flows=flows, keys=(fa.image, fb.image), loose=loose,

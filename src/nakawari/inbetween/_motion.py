@@ -38,7 +38,7 @@ from scipy.spatial import cKDTree
 __all__ = ["AreaMotions", "apply", "estimate_motions", "fit_similarity", "interpolate_similarity"]
 
 _FAR = 1.0e5  # coordinate separation between stroke pairs in the constrained NN search
-_STARTS = 2  # ICP runs from the best initial rotations
+_STARTS = 1  # ICP runs from the best initial rotations
 _MAX_POINTS = 150  # vertices of A used per area (B keeps all, as the target)
 _PRIOR_MARGIN = 0.15  # x tol: how much better than the neighbour's rotation another must fit
 

@@ -99,14 +99,14 @@ def warp_frame(
         c1 = min(w, int(np.ceil(allp[:, 1].max())) + pad + 1)
         if r0 < r1 and c0 < c1:
             track_box = (r0, c0, r1, c1)
-    loose = _loose_parts(plan, t)
-    boxes = [b for b in [track_box] + [part[0] for part in loose] if b is not None]
+    loose = _loose_points(plan, t, h, w)
+    boxes = [b for b in [track_box, loose[0] if loose else None] if b is not None]
     if not boxes:
         return out
     win = (min(b[0] for b in boxes), min(b[1] for b in boxes), max(b[2] for b in boxes), max(b[3] for b in boxes))
     ink = np.zeros((win[2] - win[0], win[3] - win[1], 3), np.float32)
-    for part in loose:
-        _loose_ink(ink, win, *part)
+    if loose:
+        _splat(ink, win, *loose[1:])
     if track_box is not None:
         _track_ink(ink, win, sides, *track_box)
     np.subtract(np.asarray(background, np.float32), ink, out=ink)
@@ -159,29 +159,41 @@ def _voronoi(p: np.ndarray, r0: int, c0: int, r1: int, c1: int) -> tuple[np.ndar
     return nearest - 1, dist
 
 
-def _loose_parts(plan: Inbetweening, t: float) -> list[tuple]:
-    """(box, ink, flow, s, weight) for each key with ink no track carries (see
-    :func:`_loose_ink`); none when the plan has no flow."""
-    if plan.flows is None or plan.loose is None:
-        return []
-    f_ab, f_ba = plan.flows
-    parts = []
-    for (ink, box), flow, s, weight in ((plan.loose[0], f_ba, t, 1.0 - t), (plan.loose[1], f_ab, 1.0 - t, t)):
-        if weight > 0.0 and box is not None:
-            parts.append((box, ink, flow, s, weight))
-    return parts
+def _loose_points(plan: Inbetweening, t: float, h: int, w: int) -> tuple | None:
+    """(box, points, ink) of the keys' ink no track carries at time t: each mark moved its
+    share of the way along its flow (0 where the flow was not consistent), key A's with
+    weight ``1 - t`` and key B's with ``t``; None when there is none."""
+    if plan.loose is None:
+        return None
+    pts, inks = [], []
+    for loose, s, weight in ((plan.loose[0], t, 1.0 - t), (plan.loose[1], 1.0 - t, t)):
+        if weight > 0.0 and len(loose.points):
+            pts.append(loose.points + s * loose.shift)
+            inks.append(loose.ink * np.float32(weight))
+    if not pts:
+        return None
+    p = np.vstack(pts)
+    inside = (p[:, 0] > -1) & (p[:, 0] < h) & (p[:, 1] > -1) & (p[:, 1] < w)
+    if not inside.any():
+        return None
+    p, ink = p[inside], np.vstack(inks)[inside]
+    lo = np.floor(p.min(0)).astype(int)
+    hi = np.floor(p.max(0)).astype(int) + 2
+    box = (max(0, lo[0]), max(0, lo[1]), min(h, hi[0]), min(w, hi[1]))
+    return box, p, ink
 
 
-def _loose_ink(
-    out: np.ndarray, win: tuple[int, int, int, int], box: tuple[int, int, int, int], ink: np.ndarray, flow: np.ndarray,
-    s: float, weight: float,
-) -> None:
-    """Add a key's loose ink, moved along the optical flow like a flow inbetween (key A
-    sampled at ``x + t f_ba(x)``, key B at ``x + (1 - t) f_ab(x)``, weights ``1 - t`` and
-    ``t``), over ``box``, to ``out`` (which covers ``win``)."""
-    r0, c0, r1, c1 = box
-    gr, gc = np.mgrid[r0:r1, c0:c1].astype(np.float32)
-    src_r = gr + np.float32(s) * flow[r0:r1, c0:c1, 0]
-    src_c = gc + np.float32(s) * flow[r0:r1, c0:c1, 1]
-    moved = cv2.remap(ink, src_c, src_r, cv2.INTER_LINEAR, borderMode=cv2.BORDER_CONSTANT, borderValue=0)  # (x, y) maps
-    out[r0 - win[0] : r1 - win[0], c0 - win[1] : c1 - win[1]] += moved.astype(np.float32) * np.float32(weight)
+def _splat(out: np.ndarray, win: tuple[int, int, int, int], points: np.ndarray, ink: np.ndarray) -> None:
+    """Add ``ink`` (N, 3) at the subpixel ``points`` (row, col) to ``out`` (which covers
+    ``win``), shared bilinearly between the four nearest pixels."""
+    r0 = np.floor(points[:, 0]).astype(np.int64)
+    c0 = np.floor(points[:, 1]).astype(np.int64)
+    fr = (points[:, 0] - r0).astype(np.float32)
+    fc = (points[:, 1] - c0).astype(np.float32)
+    hh, ww = out.shape[:2]
+    flat = out.reshape(-1, 3)
+    for dr, dc, wgt in ((0, 0, (1 - fr) * (1 - fc)), (0, 1, (1 - fr) * fc), (1, 0, fr * (1 - fc)), (1, 1, fr * fc)):
+        r = r0 + dr - win[0]
+        c = c0 + dc - win[1]
+        ok = (r >= 0) & (r < hh) & (c >= 0) & (c < ww)
+        np.add.at(flat, r[ok] * ww + c[ok], ink[ok] * wgt[ok, None])
