@@ -219,3 +219,134 @@ def test_warp_frame_moves_the_keys_pixels(arm_pair):
     assert ink[r - 12 : r + 13, c - 12 : c + 13].any()
     with pytest.raises(ValueError, match="unmatched: expected one of"):
         warp_frame(plan, 0.5, a, b, unmatched="blink")
+
+
+# --- the optical flow on the tracks, the warp renderer as default ---------------------------
+
+LINE = np.array([[140.0, 20.0], [120.0, 60.0]])  # a floating open line (row, col)
+
+
+def shifted_figure(dr: int, dc: int) -> np.ndarray:
+    from drawings import figure
+
+    im = figure(dr, dc, h=180)
+    a, b = np.rint((LINE + [dr, dc])[:, ::-1]).astype(int)  # (x, y) at the cv call
+    cv2.line(im, tuple(a.tolist()), tuple(b.tolist()), (0, 0, 0), 2)
+    return im
+
+
+def _segment_distance(p: np.ndarray, a: np.ndarray, b: np.ndarray) -> np.ndarray:
+    ab = b - a
+    u = np.clip(((p - a) @ ab) / (ab @ ab), 0.0, 1.0)
+    return np.hypot(*(a + u[:, None] * ab - p).T)
+
+
+@pytest.fixture(scope="module")
+def shift_pair():
+    """A drawing and the same moved by (8, 4) px (too far for the leftovers' proximity pairing):
+    the true middle is moved by (4, 2)."""
+    fa, fb = analyse_frame(shifted_figure(0, 0)), analyse_frame(shifted_figure(8, 4))
+    return fa, fb, correspond(fa, fb)
+
+
+def test_unmatched_strokes_follow_the_flow_instead_of_fading(shift_pair):
+    from nakawari.pipeline import Correspondence
+    from nakawari.strokes import StrokeMatching
+
+    fa, fb, corr = shift_pair
+    # no stroke correspondence at all: every stroke of both keys is unmatched
+    none = Correspondence(corr.matching, StrokeMatching(np.zeros((0, 2), np.int64), np.zeros(0)), corr.constraints)
+    a, b = LINE + [4.0, 2.0]
+    for flow in (True, False):
+        plan = plan_inbetween(fa, fb, none, flow=flow)
+        frame = interpolate(plan, 0.5)
+        near = [k for k in range(len(frame.ids)) if np.median(_segment_distance(frame.points[k], a, b)) < 6]
+        assert near
+        for k in near:  # the areas' outlines are paired again by proximity; this line is not
+            assert next(t for t in plan.tracks if t.id == frame.ids[k]).kind != "matched"
+            off = _segment_distance(frame.points[k], a, b).max()
+            if flow:  # halfway along the flow, and drawn in full: the line is in both keys
+                assert off < 0.75 and frame.opacity[k] > 0.9
+            else:  # without the flow, an unmatched line stays on its own key and fades
+                assert off > 1.5 and frame.opacity[k] == pytest.approx(0.5)
+
+
+def test_flow_residual_keeps_matched_strokes_halfway(shift_pair):
+    fa, fb, corr = shift_pair
+    plan = plan_inbetween(fa, fb, corr)
+    frame = interpolate(plan, 0.5)
+    for k, tid in enumerate(frame.ids):
+        tr = next(t for t in plan.tracks if t.id == tid)
+        if tr.kind == "matched":
+            assert tr.flow is not None and tr.flow.mean() > 0.9  # the flow is consistent everywhere
+            # a translation of (8, 4): halfway is (4, 2), up to a slide along the line itself
+            d = frame.points[k] - tr.points_a
+            assert np.abs(np.median(d, axis=0) - [4.0, 2.0]).max() < 1.0
+
+
+def test_a_stroke_only_in_one_key_does_not_take_the_flow_of_blank_paper(arm_pair):
+    fa, fb, corr = arm_pair
+    plan = plan_inbetween(fa, fb, corr)
+    box = [t for t in plan.tracks if t.kind == "b_only" and t.points_b[:, 0].min() > 115]
+    assert box
+    for tr in box:  # blank paper in A: the flow is zero both ways, but finds no line there
+        assert tr.found is None or tr.found.max() < 0.1
+
+
+def test_warp_is_the_default_renderer_and_uses_the_plans_keys(shift_pair):
+    from nakawari.inbetween import DEFAULT_RENDER, RENDERS, inbetween_frames, warp_frame
+
+    fa, fb, corr = shift_pair
+    plan = plan_inbetween(fa, fb, corr)
+    assert DEFAULT_RENDER == "warp" and DEFAULT_RENDER in RENDERS
+    (frame, image), = inbetween_frames(plan, [0.5])
+    assert image.tobytes() == warp_frame(plan, 0.5, fa.image, fb.image).tobytes() == warp_frame(plan, 0.5).tobytes()
+    truth = shifted_figure(4, 2).min(axis=2) < 160
+    got = image.min(axis=2) < 160
+    off = cv2.distanceTransform((~truth).astype(np.uint8), cv2.DIST_L2, 3)[got]
+    missed = cv2.distanceTransform((~got).astype(np.uint8), cv2.DIST_L2, 3)[truth]
+    assert off.mean() < 0.2 and missed.mean() < 0.2  # the true middle, to a fraction of a px
+    from dataclasses import replace
+
+    with pytest.raises(ValueError, match="keys: expected the two key images"):
+        inbetween_frames(replace(plan, keys=None), [0.5])
+
+
+def test_loose_ink_moves_along_the_flow():
+    from nakawari.inbetween._flow import key_flows, loose_ink
+
+    a, b = np.full((40, 60, 3), 255, np.uint8), np.full((40, 60, 3), 255, np.uint8)
+    cv2.circle(a, (20, 20), 6, (120, 120, 120), -1)  # a grey blob no stroke carries
+    cv2.circle(b, (23, 22), 6, (120, 120, 120), -1)  # moved by (2, 3) (row, col)
+    f_ab, f_ba = key_flows(a, b)
+    marks = loose_ink(a, (), f_ab, f_ba)
+    inner = np.hypot(*(marks.points - [20.0, 20.0]).T) < 3
+    assert len(marks.points) > 50 and marks.ink.max() == pytest.approx(135.0)
+    np.testing.assert_allclose(np.median(marks.shift[inner], axis=0), [2.0, 3.0], atol=0.5)
+    with pytest.raises(ValueError, match="image_b: expected the shape of image_a"):
+        key_flows(a, b[:30])
+
+
+def test_a_symmetric_area_turns_with_its_neighbour():
+    # a long limb (rectangle) with a circular button near its tip turns 50 degrees about the
+    # shoulder: the button, a circle, fits any rotation; it must take the limb's
+    def limb(angle: float) -> np.ndarray:
+        im = np.full((220, 220, 3), 255, np.uint8)
+        th = np.radians(angle)
+        d, n = np.array([np.sin(th), np.cos(th)]), np.array([np.cos(th), -np.sin(th)])
+        base = np.array([40.0, 40.0])
+        poly = np.array([base + 14 * n, base + 150 * d + 14 * n, base + 150 * d - 14 * n, base - 14 * n])
+        cv2.polylines(im, [np.rint(poly[:, ::-1]).astype(np.int32)], True, (0, 0, 0), 2)  # (x, y)
+        centre = np.rint((base + 110 * d)[::-1]).astype(int)
+        cv2.circle(im, tuple(centre.tolist()), 7, (0, 0, 0), 2)
+        return im
+
+    fa, fb = analyse_frame(limb(10)), analyse_frame(limb(60))
+    plan = plan_inbetween(fa, fb, correspond(fa, fb), flow=False)
+    m = plan.motions
+    turns = np.degrees(np.arctan2(m.matrices[:, 1, 0], m.matrices[:, 0, 0]))
+    size = fa.labeling.areas[m.areas - 1]
+    button = int(np.argmin(size))
+    assert size[button] < 200
+    assert turns.max() - turns.min() < 10  # limb and button turn alike
+    assert abs(abs(turns[button]) - 50) < 10

@@ -9,7 +9,8 @@ nearest-neighbour search in which the pair index is an extra, far-apart coordina
 fit starts from the centroid translation at 16 rotations and keeps the best, then runs a
 robust ICP (Cauchy weights, Umeyama's closed form). Areas are fitted largest first, and
 each one is also fitted from the rotation of its already fitted neighbour with the longest
-shared boundary; that fit is kept unless another fits clearly better (by 0.15 x tol), so a
+shared boundary; that fit is kept unless another fits clearly better (by 0.25 x tol, and at
+least 0.75 px: a vertex a pixel apart from its partner misses it by up to half that), so a
 symmetric shape (a mouth, a button, a pupil: an ellipse fits as well upside down) turns
 with what surrounds it instead of by a spurious half turn. An area without matched strokes
 uses all its boundary strokes. Scale is clamped to [0.8, 1.25].
@@ -40,7 +41,8 @@ __all__ = ["AreaMotions", "apply", "estimate_motions", "fit_similarity", "interp
 _FAR = 1.0e5  # coordinate separation between stroke pairs in the constrained NN search
 _STARTS = 1  # ICP runs from the best initial rotations
 _MAX_POINTS = 150  # vertices of A used per area (B keeps all, as the target)
-_PRIOR_MARGIN = 0.15  # x tol: how much better than the neighbour's rotation another must fit
+_PRIOR_MARGIN = 0.25  # x tol: how much better than the neighbour's rotation another must fit
+_PRIOR_SLACK = 0.75  # px, at least (vertices a pixel apart miss each other by up to half that)
 
 
 def apply(m: np.ndarray, points: np.ndarray) -> np.ndarray:
@@ -224,7 +226,7 @@ def _fit_area(
         # rotation of its neighbour unless another one fits clearly better
         cost0, m = start(*_params(prior))
         m, cost = _icp(p, q, m, dist, max(tol, 3.0 * cost0), tol, cap)
-        if cost <= best_cost + max(0.25, _PRIOR_MARGIN * tol):
+        if cost <= best_cost + max(_PRIOR_SLACK, _PRIOR_MARGIN * tol):
             best, best_cost = m, cost
     return best, best_cost
 
