@@ -1,10 +1,11 @@
 """Stage 5: inbetween frames from the stroke correspondence.
 
 :func:`plan_inbetween` turns an analysed key pair and its correspondence into stroke
-*tracks* (corresponding vertices, the areas' motions); :func:`interpolate` places the
-strokes at any time t; :func:`render_frame` draws them, or :func:`warp_frame` moves the
-keys' own pixels along them. :func:`frame_times` and
-:func:`exposure` are the timing; :func:`inbetween_frames` does it all for a list of times.
+*tracks* (corresponding vertices, the areas' motions, and where the keys' optical flow
+refines them); :func:`interpolate` places the strokes at any time t; :func:`warp_frame`
+(the default renderer) moves the keys' own pixels along them, or :func:`render_frame` draws
+them anew. :func:`frame_times` and :func:`exposure` are the timing; :func:`inbetween_frames`
+does it all for a list of times.
 
 Coordinates are (row, col) throughout.
 """

@@ -15,11 +15,23 @@ drawn over another area follows the area it belongs to. Then
     ``x(t) = sum_k w_k M_k(t) x_A  +  t * (x_B - sum_k w_k M_k(1) x_A)``
 
 where ``M_k(t)`` is the area's motion interpolated on arcs (see ``_motion``) and the
-second term is the residual deformation, blended linearly; at t = 1 every vertex lands
-exactly on B. Line widths and colours are blended linearly in both modes.
+second term is the residual deformation, blended linearly.
 
-An unmatched stroke of A moves with its areas (motion mode) and fades out, holds until
-the middle, or hides; one of B is moved back from B by the inverse motion and fades in.
+The residual also listens to the keys' own pixels (``_flow``): the optical flow between the
+keys, both ways, says where each vertex's line is in the other key wherever the flow is
+consistent (a vertex carried forward and back lands where it started). There the vertex's
+other end is the flow's, and it travels in a straight line: small motion then reaches flow
+precision, a stroke paired with the wrong partner or split differently by the tracer goes
+where its line really goes, while large articulated motion, where the flow is lost, is
+still carried by the areas' motion on arcs. A vertex's :attr:`Track.flow` says how much the
+flow decided it. At t = 0 and t = 1 the tracks are at ``points_a`` and ``points_b``.
+Line widths and colours are blended linearly in both modes.
+
+An unmatched stroke of A moves with its areas (motion mode), or along the flow where it is
+consistent, and fades out, holds until the middle, or hides; one of B is moved back from B
+by the inverse motion (or the flow) and fades in -- except where the flow found its line in
+the other key (:attr:`Track.found`: the tracer or the correspondence missed the pair, the
+line is in both keys), where it stays drawn.
 """
 
 from __future__ import annotations

@@ -7,9 +7,16 @@ OpenCV's labelled distance transform) and samples key A at ``x - (v_t - v_A)`` a
 ``x - (v_t - v_B)``. Each key has its own partition, of the vertices of the tracks that carry
 its pixels (matched and its own unmatched ones), so an unmatched stroke of A and one of B
 that the flow brings to the same place both give their ink. The two are added by their ink
-(darkness per channel): a matched stroke with weights ``1 - t`` and ``t``, an unmatched one
-from its own key only, times its opacity (fade, hold or hide, as for the strokes). Pixels
-farther than half the local line width plus 2 px from every vertex are paper.
+(darkness per channel): a matched stroke with weights ``1 - t`` and ``t``; an unmatched one
+from its own key, times its opacity (fade, hold or hide, as for the strokes), and where the
+flow found its line in the other key (:attr:`Track.found`) from both keys like a matched one.
+Only the pixels within half the local line width plus 2 px of a vertex (the band) are
+computed this way.
+
+Ink that no stroke carries (marks too faint or small for the tracer, see
+:func:`~nakawari.inbetween._flow.loose_ink`) is moved pixel by pixel along the optical flow
+where it is consistent (it stays where it is elsewhere) and cross-faded, key A's with
+weight ``1 - t`` and key B's with ``t``, each splatted bilinearly. Everything else is paper.
 """
 
 from __future__ import annotations
