@@ -4,12 +4,11 @@ Re-drawing the strokes (:func:`render_frame`) loses what the tracer does not kee
 exact line edges, texture, tiny marks. Here every pixel near a stroke at time t takes the
 displacement of the nearest track vertex (a Voronoi partition of the vertices at t, from
 OpenCV's labelled distance transform) and samples key A at ``x - (v_t - v_A)`` and key B at
-``x - (v_t - v_B)``. Each key has its own partition, of the vertices of the tracks that carry
-its pixels (matched and its own unmatched ones), so an unmatched stroke of A and one of B
-that the flow brings to the same place both give their ink. The two are added by their ink
-(darkness per channel): a matched stroke with weights ``1 - t`` and ``t``; an unmatched one
-from its own key, times its opacity (fade, hold or hide, as for the strokes), and where the
-flow found its line in the other key (:attr:`Track.found`) from both keys like a matched one.
+``x - (v_t - v_B)``. The two are added by their ink (darkness per channel): a matched stroke
+with weights ``1 - t`` and ``t``; an unmatched one from its own key, times its opacity (fade,
+hold or hide, as for the strokes), and where the flow found its line in the other key
+(:attr:`Track.found`) from both keys like a matched one -- so an unmatched stroke of A and
+one of B that the flow brings to the same place do not each give half a line.
 Only the pixels within half the local line width plus 2 px of a vertex (the band) are
 computed this way.
 
@@ -72,35 +71,32 @@ def warp_frame(
     t = float(t)
     out = np.empty((h, w, 3), np.uint8)
     out[:] = np.asarray(background, np.uint8)
-    # per key: the tracks that carry its pixels, their vertices at t and in the key, ink weights
-    sides: list[tuple[np.ndarray, list, list, list, list]] = [(image_a, [], [], [], []), (image_b, [], [], [], [])]
+    # the tracks' vertices at t, their displacement from each key and each key's ink weight
+    pos, disp_a, disp_b, w_a, w_b, rads = [], [], [], [], [], []
     for tr, x in zip(plan.tracks, track_positions(plan, t)):
         op = vertex_opacity(tr, t, unmatched)
         if len(x) == 0 or not op.any():
             continue
-        rad = np.maximum(tr.widths_a, tr.widths_b) / 2.0 + 2.0
         if tr.kind == "matched":
-            parts = ((0, tr.points_a, np.full(len(x), 1.0 - t)), (1, tr.points_b, np.full(len(x), t)))
+            wa, wb = np.full(len(x), 1.0 - t), np.full(len(x), t)
         else:
             # an unmatched stroke gives its own key's ink with its opacity, less where the flow
             # found its line in the other key, which gives the rest
             f = np.zeros(len(x)) if tr.found is None else tr.found
-            own, other = (0, 1) if tr.kind == "a_only" else (1, 0)
-            u = t if own == 0 else 1.0 - t  # the other key's share where the flow found the line
-            parts = ((own, (tr.points_a, tr.points_b)[own], op - f * u), (other, (tr.points_a, tr.points_b)[other], f * u))
-        for side, key_pts, weight in parts:
-            if not weight.any():
-                continue
-            _, pos, disp, wt, rd = sides[side]
-            pos.append(x)
-            disp.append(x - key_pts)
-            wt.append(weight)
-            rd.append(rad)
+            if tr.kind == "a_only":
+                wa, wb = op - f * t, f * t
+            else:
+                wa, wb = f * (1.0 - t), op - f * (1.0 - t)
+        pos.append(x)
+        disp_a.append(x - tr.points_a)
+        disp_b.append(x - tr.points_b)
+        w_a.append(wa)
+        w_b.append(wb)
+        rads.append(np.maximum(tr.widths_a, tr.widths_b) / 2.0 + 2.0)
     track_box = None  # the window round the tracks
-    pts = [np.vstack(sd[1]) for sd in sides if sd[1]]
-    if pts:
-        allp = np.vstack(pts)
-        pad = int(np.ceil(max(float(np.concatenate(sd[4]).max()) for sd in sides if sd[4]))) + 1
+    if pos:
+        allp = np.vstack(pos)
+        pad = int(np.ceil(max(float(r.max()) for r in rads))) + 1
         r0, c0 = (max(0, int(v) - pad) for v in np.floor(allp.min(0)))
         r1 = min(h, int(np.ceil(allp[:, 0].max())) + pad + 1)
         c1 = min(w, int(np.ceil(allp[:, 1].max())) + pad + 1)
@@ -115,29 +111,37 @@ def warp_frame(
     if loose:
         _splat(ink, win, *loose[1:])
     if track_box is not None:
-        _track_ink(ink, win, sides, *track_box)
+        keys = ((image_a, np.vstack(disp_a), np.concatenate(w_a)), (image_b, np.vstack(disp_b), np.concatenate(w_b)))
+        _track_ink(ink, win, allp, np.concatenate(rads), keys, *track_box)
     np.subtract(np.asarray(background, np.float32), ink, out=ink)
     np.clip(ink, 0.0, 255.0, out=ink)
     out[win[0] : win[2], win[1] : win[3]] = cv2.convertScaleAbs(ink)  # rounds to uint8
     return out
 
 
-def _track_ink(ink: np.ndarray, win: tuple[int, int, int, int], sides: list, r0: int, c0: int, r1: int, c1: int) -> None:
+def _track_ink(
+    ink: np.ndarray, win: tuple[int, int, int, int], points: np.ndarray, rad: np.ndarray, keys: tuple,
+    r0: int, c0: int, r1: int, c1: int,
+) -> None:
     """Add the keys' ink carried by the tracks, inside the window [r0, r1) x [c0, c1), to
-    ``ink`` (which covers ``win``)."""
-    for image, pos, disp, wt, rd in sides:
-        if not pos:
+    ``ink`` (which covers ``win``): each pixel of the band round the vertices ``points``
+    takes its nearest vertex's displacement from each key, ``keys`` = ((image, (N, 2)
+    displacements, (N,) weights), ...)."""
+    v, dist = _voronoi(points, r0, c0, r1, c1)
+    rr, cc = np.nonzero(dist <= rad[v])  # the band round the strokes, only there
+    if len(rr) == 0:
+        return
+    vv = v[rr, cc]
+    rr += r0
+    cc += c0
+    for image, d, weight in keys:
+        wv = weight[vv].astype(np.float32)
+        on = wv > 0
+        if not on.any():
             continue
-        p, d, weight, rad = np.vstack(pos), np.vstack(disp), np.concatenate(wt), np.concatenate(rd)
-        v, dist = _voronoi(p, r0, c0, r1, c1)
-        rr, cc = np.nonzero(dist <= rad[v])  # the band round the strokes, only there
-        if len(rr) == 0:
-            continue
-        vv = v[rr, cc]
-        rr += r0
-        cc += c0
-        sample = _sample_points(image, rr - d[vv, 0], cc - d[vv, 1])
-        ink[rr - win[0], cc - win[1]] += (255.0 - sample) * weight[vv].astype(np.float32)[:, None]
+        r, c, dv = rr[on], cc[on], d[vv[on]]
+        sample = _sample_points(image, r - dv[:, 0], c - dv[:, 1])
+        ink[r - win[0], c - win[1]] += (255.0 - sample) * wv[on, None]
 
 
 def _sample_points(image: np.ndarray, rows: np.ndarray, cols: np.ndarray) -> np.ndarray:
