@@ -21,7 +21,7 @@ from dataclasses import dataclass, field
 from pathlib import Path
 from typing import Any
 
-from ..inbetween import DEFAULT_INTERP, RENDERS
+from ..inbetween import DEFAULT_INTERP, DEFAULT_RENDER, RENDERS
 from ..match import DEFAULT_METHOD
 
 __all__ = ["PairJob", "PairOptions", "PairResult", "run_jobs", "run_pair"]
@@ -42,7 +42,7 @@ class PairOptions:
     interp: str = DEFAULT_INTERP
     ease: str = "none"
     unmatched: str = "fade"
-    render: str = RENDERS[0]
+    render: str = DEFAULT_RENDER
     count: int | None = None
     spacing: tuple[float, ...] | None = None
     fps: float = 24.0

@@ -122,7 +122,7 @@ def cmd_batch(args: argparse.Namespace) -> int:
 
 def register(sub: argparse._SubParsersAction) -> None:
     """Add the ``batch`` command."""
-    from ..inbetween import DEFAULT_INTERP, EASES, INTERPS, RENDERS, UNMATCHED
+    from ..inbetween import DEFAULT_INTERP, DEFAULT_RENDER, EASES, INTERPS, RENDERS, UNMATCHED
     from ..label import PRESETS
     from ..match import DEFAULT_METHOD, METHODS
     from ._cmd_inbetween import _DEFAULT_COUNT
@@ -153,7 +153,7 @@ def register(sub: argparse._SubParsersAction) -> None:
     p.add_argument("--interp", default=DEFAULT_INTERP, metavar="|".join(INTERPS), help="interpolation (default %(default)s)")
     p.add_argument("--unmatched", default="fade", metavar="|".join(UNMATCHED),
                    help="unmatched strokes (default %(default)s)")
-    p.add_argument("--render", default=RENDERS[0], metavar="|".join(RENDERS),
+    p.add_argument("--render", default=DEFAULT_RENDER, metavar="|".join(RENDERS),
                    help="inbetween PNGs: strokes drawn anew, or warp: the keys' pixels moved (default %(default)s)")
     p.add_argument("--method", default=DEFAULT_METHOD, metavar="|".join(METHODS), help="matcher (default %(default)s)")
     p.add_argument("--preset", default="default", metavar="|".join(sorted(PRESETS)),

@@ -98,7 +98,7 @@ def cmd_inbetween(args: argparse.Namespace) -> int:
 
 def register(sub: argparse._SubParsersAction) -> None:
     """Add the ``inbetween`` command."""
-    from ..inbetween import DEFAULT_INTERP, EASES, INTERPS, RENDERS, UNMATCHED
+    from ..inbetween import DEFAULT_INTERP, DEFAULT_RENDER, EASES, INTERPS, RENDERS, UNMATCHED
     from ..label import PRESETS
     from ..match import DEFAULT_METHOD, METHODS
 
@@ -121,7 +121,7 @@ def register(sub: argparse._SubParsersAction) -> None:
                    help="motion: strokes follow their areas on arcs; linear: straight blend (default %(default)s)")
     p.add_argument("--unmatched", default="fade", metavar="|".join(UNMATCHED),
                    help="unmatched strokes fade in/out, hold until the middle, or hide (default %(default)s)")
-    p.add_argument("--render", default=RENDERS[0], metavar="|".join(RENDERS),
+    p.add_argument("--render", default=DEFAULT_RENDER, metavar="|".join(RENDERS),
                    help="PNG frames: strokes drawn anew, or warp: the keys' pixels moved along them "
                    "(default %(default)s)")
     p.add_argument("--method", default=DEFAULT_METHOD, metavar="|".join(METHODS), help="matcher (default %(default)s)")

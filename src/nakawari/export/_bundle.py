@@ -38,7 +38,7 @@ class InbetweenOptions:
     ease: str = "none"
     spacing: tuple[float, ...] | None = None
     unmatched: str = "fade"
-    render: str = "strokes"
+    render: str = ib.DEFAULT_RENDER
     fps: float = 24.0
     on: int = 1
 
