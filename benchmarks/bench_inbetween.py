@@ -155,7 +155,7 @@ def _table(rows: dict[str, list[dict[str, float]]], stat) -> str:
             continue
         values = {m: float(stat([r[m] for r in results])) for m in METHODS}
         best = min(values.values())
-        cells = [f"**{values[m]:.2f}**" if f"{values[m]:.2f}" == f"{best:.2f}" else f"{values[m]:.2f}" for m in METHODS]
+        cells = [f"**{values[m]:.3f}**" if f"{values[m]:.3f}" == f"{best:.3f}" else f"{values[m]:.3f}" for m in METHODS]
         lines.append(f"| {name} | {len(results)} | " + " | ".join(cells) + " |")
     return "\n".join(lines)
 
@@ -171,7 +171,7 @@ def _wins(rows: dict[str, list[dict[str, float]]]) -> str:
         flow = sum(1 for r in results if r[DEFAULT] < r["flow"])
         lin = sum(1 for r in results if r[DEFAULT] < r["linear"])
         worst = max(results, key=lambda r: r[DEFAULT] - min(r[m] for m in BASELINES))
-        lines.append(f"| {name} | {every}/{n} | {flow}/{n} | {lin}/{n} | {worst[DEFAULT]:.2f} / {min(worst[m] for m in BASELINES):.2f} |")
+        lines.append(f"| {name} | {every}/{n} | {flow}/{n} | {lin}/{n} | {worst[DEFAULT]:.3f} / {min(worst[m] for m in BASELINES):.3f} |")
     return "\n".join(lines)
 
 
@@ -193,7 +193,7 @@ def main() -> int:
             res, info = evaluate(case.a, case.b, case.middle, 160)
             rows[kind].append(res)
             extra[kind].append(info)
-            print(kind, seed, {m: round(v, 2) for m, v in res.items()}, info, flush=True)
+            print(kind, seed, {m: round(v, 3) for m, v in res.items()}, info, flush=True)
     atd = DATA / "inbetween" / "atd"
     if not args.no_real and atd.is_dir():
         rows["atd (real)"], extra["atd (real)"] = [], []
@@ -204,7 +204,7 @@ def main() -> int:
             res, info = evaluate(a, b, m, 200)
             rows["atd (real)"].append(res)
             extra["atd (real)"].append(info)
-            print(clip.name, {k: round(v, 2) for k, v in res.items()}, info, flush=True)
+            print(clip.name, {k: round(v, 3) for k, v in res.items()}, info, flush=True)
     load = os.getloadavg()[0] if hasattr(os, "getloadavg") else float("nan")
     timing = speed()
     load_after = os.getloadavg()[0] if hasattr(os, "getloadavg") else float("nan")

@@ -43,7 +43,7 @@ import numpy as np
 from scipy.spatial import cKDTree
 
 from ._flow import LooseInk, flow_ends, ink_ratio, key_flows, loose_ink, trust
-from ._motion import AreaMotions, _inverse, apply, estimate_motions
+from ._motion import AreaMotions, _inverse, apply, estimate_motions, fit_similarity
 from ._vertex import align_pair, arc_lengths, resample
 
 __all__ = ["INTERPS", "UNMATCHED", "Inbetweening", "StrokeFrame", "Track", "interpolate", "opacity", "plan_inbetween", "track_positions", "vertex_opacity"]
@@ -57,6 +57,10 @@ UNMATCHED: tuple[str, ...] = ("fade", "hold", "hide")
 _FLOW_GOOD, _FLOW_BAD = 3.0, 8.0
 _FLOW_GOOD_LOOSE, _FLOW_BAD_LOOSE = 10.0, 25.0
 _OUTLIER = 2.0
+#: A stroke whose sure share (at least this) of vertices the flow takes more than
+#: ``_FILL_FAR`` outlier distances from the track's ends: the rest follows the flow's similarity.
+_FILL_SHARE = 0.5
+_FILL_FAR = 2.0
 
 
 @dataclass(frozen=True)
@@ -375,6 +379,11 @@ def _follow_flow(tracks: list[Track], flows, greys, matrices: np.ndarray, *, lw:
     stroke also records in :attr:`Track.found` where the flow found ink in the other key:
     there it does not fade. (Over blank paper the flow is zero both ways, consistent but
     meaningless for that question.)
+
+    When the flow is sure (w > 0.5) on at least half of a stroke and takes it far from the
+    track's ends there (the pair is wrong), the rest of the stroke, where the flow is lost,
+    follows the similarity fitted to the sure part's flow (if it fits within half a line width
+    + 1 px) rather than the track's wrong ends, and the whole stroke travels straight.
     """
     out = []
     far = _OUTLIER * lw + 2.0
@@ -399,11 +408,20 @@ def _follow_flow(tracks: list[Track], flows, greys, matrices: np.ndarray, *, lw:
         if not w.any():
             out.append(tr)
             continue
+        sure = w > 0.5
+        w_path = w
+        if len(src) >= 3 and _FILL_SHARE <= sure.mean() < 1.0 and np.median(np.hypot(*(ends[sure] - other[sure]).T)) > _FILL_FAR * far:
+            # the flow contradicts the track where it is sure: the rest of the stroke, where the
+            # flow is lost, follows the similarity the flow gives the sure part (if it fits)
+            sim = fit_similarity(src[sure], ends[sure])
+            if np.median(np.hypot(*(apply(sim, src[sure]) - ends[sure]).T)) <= 0.5 * lw + 1.0:
+                other = apply(sim, src)
+                w_path = np.ones_like(w)
         moved = w[:, None] * ends + (1.0 - w[:, None]) * other
         if forward:
-            out.append(replace(tr, points_b=moved, flow=w, found=found))
+            out.append(replace(tr, points_b=moved, flow=w_path, found=found))
         else:
-            out.append(replace(tr, points_a=moved, flow=w, found=found))
+            out.append(replace(tr, points_a=moved, flow=w_path, found=found))
     return out
 
 
