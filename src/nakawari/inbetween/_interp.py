@@ -46,7 +46,18 @@ from ._flow import LooseInk, flow_ends, ink_ratio, key_flows, loose_ink, trust
 from ._motion import AreaMotions, _inverse, apply, estimate_motions, fit_similarity
 from ._vertex import align_pair, arc_lengths, resample
 
-__all__ = ["INTERPS", "UNMATCHED", "Inbetweening", "StrokeFrame", "Track", "interpolate", "opacity", "plan_inbetween", "track_positions", "vertex_opacity"]
+__all__ = [
+    "INTERPS",
+    "Inbetweening",
+    "StrokeFrame",
+    "Track",
+    "UNMATCHED",
+    "interpolate",
+    "opacity",
+    "plan_inbetween",
+    "track_positions",
+    "vertex_opacity",
+]
 
 #: Interpolation modes; the first is the default.
 INTERPS: tuple[str, ...] = ("motion", "linear")
