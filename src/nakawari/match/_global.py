@@ -108,7 +108,7 @@ class MotionFeatures:
         sqrt(area) of each area.
     overlap_b : (n_a, n_b) float64
         Share of each area of B covered by each warped area of A.
-    neighbours_a, neighbours_b : tuple of (ids, weights)
+    neighbours_a : tuple of (ids, weights)
         Adjacency lists with shared boundary lengths (index k for area k + 1).
     scale : float
         Length unit for positions: 2% of the drawing's size (px).
@@ -123,9 +123,7 @@ class MotionFeatures:
     radius_b: np.ndarray
     overlap_b: np.ndarray
     contour: np.ndarray
-    colour_close: np.ndarray
     neighbours_a: tuple[tuple[np.ndarray, np.ndarray], ...]
-    neighbours_b: tuple[tuple[np.ndarray, np.ndarray], ...]
     boundary_share_a: sparse.csr_matrix
     adjacent_b: sparse.csr_matrix
     scale: float
@@ -308,9 +306,7 @@ def motion_features(
         radius_b=np.sqrt(lb.areas.astype(np.float64)),
         overlap_b=overlap_b,
         contour=agreement,
-        colour_close=colour < 2.0 * params.sigma_colour,
         neighbours_a=_neighbours(la),
-        neighbours_b=_neighbours(lb),
         boundary_share_a=_adjacency_matrix(la, normalise=True),
         adjacent_b=_adjacency_matrix(lb, normalise=False),
         scale=0.02 * size_b,
