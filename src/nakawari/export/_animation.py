@@ -13,7 +13,7 @@ from collections.abc import Sequence
 
 import numpy as np
 
-__all__ = ["encode_gif", "encode_mp4", "even_size"]
+__all__ = ["encode_gif", "encode_mp4", "even_size", "mp4_writer"]
 
 
 def _stack(frames: Sequence[np.ndarray]) -> np.ndarray:
@@ -67,14 +67,33 @@ def even_size(frame: np.ndarray) -> np.ndarray:
     return out
 
 
+def mp4_writer(path: str, *, width: int, height: int, fps: float):
+    """A primed imageio-ffmpeg generator writing H.264 (yuv420p, bit-exact, one thread) to
+    ``path``; ``send`` it (height, width, 3) uint8 frames of even size, then ``close`` it.
+    The one place that sets the encoder, for :func:`encode_mp4` and streamed sequences."""
+    import imageio_ffmpeg
+
+    writer = imageio_ffmpeg.write_frames(
+        path,
+        (width, height),
+        fps=float(fps),
+        codec="libx264",
+        pix_fmt_out="yuv420p",
+        macro_block_size=1,
+        ffmpeg_log_level="error",
+        output_params=["-crf", "18", "-preset", "medium", "-threads", "1", "-fflags", "+bitexact",
+                       "-flags:v", "+bitexact", "-movflags", "+faststart"],
+    )  # fmt: skip
+    writer.send(None)
+    return writer
+
+
 def encode_mp4(frames: Sequence[np.ndarray], *, fps: float = 24.0) -> bytes:
     """An H.264 MP4 (yuv420p, plays in browsers), one video frame per item of ``frames``.
 
     Frames with an odd width or height are padded with white to even size (see
     :func:`even_size`). Hold a drawing on twos by repeating it.
     """
-    import imageio_ffmpeg
-
     stack = _stack(frames)
     if not 1.0 <= float(fps) <= 120.0:
         raise ValueError(f"fps: expected 1..120 frames per second, got {fps!r}")
@@ -82,18 +101,7 @@ def encode_mp4(frames: Sequence[np.ndarray], *, fps: float = 24.0) -> bytes:
     h, w = padded[0].shape[:2]
     with tempfile.TemporaryDirectory(prefix="nakawari-mp4-") as tmp:
         path = os.path.join(tmp, "out.mp4")
-        writer = imageio_ffmpeg.write_frames(
-            path,
-            (w, h),
-            fps=float(fps),
-            codec="libx264",
-            pix_fmt_out="yuv420p",
-            macro_block_size=1,
-            ffmpeg_log_level="error",
-            output_params=["-crf", "18", "-preset", "medium", "-threads", "1", "-fflags", "+bitexact",
-                           "-flags:v", "+bitexact", "-movflags", "+faststart"],
-        )  # fmt: skip
-        writer.send(None)
+        writer = mp4_writer(path, width=w, height=h, fps=fps)
         for f in padded:
             writer.send(np.ascontiguousarray(f))
         writer.close()

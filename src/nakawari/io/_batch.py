@@ -213,9 +213,7 @@ def write_mp4_stream(path: str | os.PathLike[str], frames: Iterable[np.ndarray],
     fps : float
         Frames per second, 1..120.
     """
-    import imageio_ffmpeg
-
-    from ..export._animation import even_size
+    from ..export._animation import even_size, mp4_writer
 
     if not 1.0 <= float(fps) <= 120.0:
         raise ValueError(f"fps: expected 1..120 frames per second, got {fps!r}")
@@ -225,18 +223,7 @@ def write_mp4_stream(path: str | os.PathLike[str], frames: Iterable[np.ndarray],
     fd, tmp = tempfile.mkstemp(prefix=f".{target.name}.", suffix=".tmp.mp4", dir=target.parent)
     os.close(fd)
     try:
-        writer = imageio_ffmpeg.write_frames(
-            tmp,
-            (w + w % 2, h + h % 2),
-            fps=float(fps),
-            codec="libx264",
-            pix_fmt_out="yuv420p",
-            macro_block_size=1,
-            ffmpeg_log_level="error",
-            output_params=["-crf", "18", "-preset", "medium", "-threads", "1", "-fflags", "+bitexact",
-                           "-flags:v", "+bitexact", "-movflags", "+faststart"],
-        )  # fmt: skip
-        writer.send(None)
+        writer = mp4_writer(tmp, width=w + w % 2, height=h + h % 2, fps=fps)
         for k, frame in enumerate(frames):
             if frame.shape != (h, w, 3) or frame.dtype != np.uint8:
                 raise ValueError(f"frames: expected ({h}, {w}, 3) uint8, got {frame.shape} {frame.dtype} at frame {k}")
