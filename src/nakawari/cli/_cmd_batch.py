@@ -122,10 +122,7 @@ def cmd_batch(args: argparse.Namespace) -> int:
 
 def register(sub: argparse._SubParsersAction) -> None:
     """Add the ``batch`` command."""
-    from ..inbetween import DEFAULT_INTERP, DEFAULT_RENDER, EASES, INTERPS, RENDERS, UNMATCHED
-    from ..label import PRESETS
-    from ..match import DEFAULT_METHOD, METHODS
-    from ._cmd_inbetween import _DEFAULT_COUNT
+    from ._cmd_inbetween import add_inbetween_arguments
 
     p = sub.add_parser(
         "batch",
@@ -146,19 +143,6 @@ def register(sub: argparse._SubParsersAction) -> None:
                    help="run the pairs on an existing Dask cluster, e.g. tcp://10.0.0.5:8786")
     p.add_argument("--connect-timeout", default="10", metavar="SECONDS",
                    help="how long to wait for the Dask scheduler to answer (default %(default)s)")
-    p.add_argument("-n", dest="count", default=None, metavar="N",
-                   help=f"inbetweens per pair, frame k at t = k/(N+1) (default {_DEFAULT_COUNT})")
-    p.add_argument("--spacing", default=None, metavar="LIST", help="explicit times instead of -n, e.g. 0,0.1,0.3,0.7,0.9,1")
-    p.add_argument("--ease", default="none", metavar="|".join(EASES), help="ease of the inbetweens (default %(default)s)")
-    p.add_argument("--interp", default=DEFAULT_INTERP, metavar="|".join(INTERPS), help="interpolation (default %(default)s)")
-    p.add_argument("--unmatched", default="fade", metavar="|".join(UNMATCHED),
-                   help="unmatched strokes (default %(default)s)")
-    p.add_argument("--render", default=DEFAULT_RENDER, metavar="|".join(RENDERS),
-                   help="inbetween PNGs: strokes drawn anew, or warp: the keys' pixels moved (default %(default)s)")
-    p.add_argument("--method", default=DEFAULT_METHOD, metavar="|".join(METHODS), help="matcher (default %(default)s)")
-    p.add_argument("--preset", default="default", metavar="|".join(sorted(PRESETS)),
-                   help="labeling constants (default %(default)s)")
-    p.add_argument("--twos", action="store_true", help="animations and sequence.mp4 on twos")
-    p.add_argument("--fps", default="24", help="frame rate of the animations and sequence.mp4 (default %(default)s)")
+    add_inbetween_arguments(p)
     p.add_argument("-q", "--quiet", action="store_true", help="no progress on stderr")
     p.set_defaults(func=cmd_batch)  # fmt: skip

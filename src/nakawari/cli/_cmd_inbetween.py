@@ -7,7 +7,7 @@ from pathlib import Path
 
 from ._common import Progress, load_pair
 
-__all__ = ["register"]
+__all__ = ["add_inbetween_arguments", "register"]
 
 _DEFAULT_COUNT = 3
 
@@ -96,21 +96,14 @@ def cmd_inbetween(args: argparse.Namespace) -> int:
     return 0
 
 
-def register(sub: argparse._SubParsersAction) -> None:
-    """Add the ``inbetween`` command."""
+def add_inbetween_arguments(p: argparse.ArgumentParser) -> None:
+    """The inbetween options (-n, --spacing, --ease, --interp, --unmatched, --render,
+    --method, --preset, --twos, --fps), shared with ``nakawari batch``; read them back with
+    :func:`_options`."""
     from ..inbetween import DEFAULT_INTERP, DEFAULT_RENDER, EASES, INTERPS, RENDERS, UNMATCHED
     from ..label import PRESETS
     from ..match import DEFAULT_METHOD, METHODS
 
-    p = sub.add_parser(
-        "inbetween",
-        help="inbetween frames, vector strokes and animations of two keyframes",
-        description="Match two keyframes (honouring corrections saved in OUT/correspondence.json) and write "
-        "inbetween_NN.png/.svg, strokes_a/b.svg, animation.gif/.mp4/.svg and inbetween.json into OUT.",
-    )
-    p.add_argument("a", help="keyframe A (PNG, JPEG, ...)")
-    p.add_argument("b", help="keyframe B, the same size")
-    p.add_argument("-o", "--out", required=True, help="output folder")
     p.add_argument("-n", dest="count", default=None, metavar="N",
                    help=f"number of inbetweens, frame k at t = k/(N+1) (default {_DEFAULT_COUNT})")
     p.add_argument("--spacing", default=None, metavar="LIST",
@@ -129,5 +122,19 @@ def register(sub: argparse._SubParsersAction) -> None:
                    help="labeling constants (default %(default)s)")
     p.add_argument("--twos", action="store_true", help="animations on twos (each drawing held two frames)")
     p.add_argument("--fps", default="24", help="frame rate of the animations (default %(default)s)")
+
+
+def register(sub: argparse._SubParsersAction) -> None:
+    """Add the ``inbetween`` command."""
+    p = sub.add_parser(
+        "inbetween",
+        help="inbetween frames, vector strokes and animations of two keyframes",
+        description="Match two keyframes (honouring corrections saved in OUT/correspondence.json) and write "
+        "inbetween_NN.png/.svg, strokes_a/b.svg, animation.gif/.mp4/.svg and inbetween.json into OUT.",
+    )
+    p.add_argument("a", help="keyframe A (PNG, JPEG, ...)")
+    p.add_argument("b", help="keyframe B, the same size")
+    p.add_argument("-o", "--out", required=True, help="output folder")
+    add_inbetween_arguments(p)
     p.add_argument("-q", "--quiet", action="store_true", help="no progress on stderr")
     p.set_defaults(func=cmd_inbetween)  # fmt: skip
